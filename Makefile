@@ -1,0 +1,28 @@
+# housewire: `make demo` runs the main job on the built-in synthetic plans,
+# `make test` runs the tests. Each installs first, into .venv, if needed.
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+# The exact torch pin lives here, not in pyproject.toml (users bring their own CUDA build).
+TORCH_PIN := torch==2.13.0
+STAMP := $(VENV)/.installed
+
+.PHONY: install demo test bench clean
+
+install: $(STAMP)
+
+$(STAMP): pyproject.toml Makefile
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install -q --upgrade pip
+	$(BIN)/python -m pip install -q $(TORCH_PIN)
+	$(BIN)/python -m pip install -q -e '.[test]'
+	touch $(STAMP)
+
+demo: install
+	bash scripts/demo.sh
+
+test: install
+	$(BIN)/python -m pytest -q
+
+clean:
+	rm -rf $(VENV) demo

@@ -1,0 +1,129 @@
+"""``hwire``: thin click commands over the library functions.
+
+Every :class:`housewire_data.HousewireError` becomes a one-line message on
+stderr and exit status 1, never a traceback.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import click
+
+from housewire_data import __version__
+from housewire_data.errors import HousewireError
+
+__all__ = ["main", "HwireGroup"]
+
+DEFAULT_DATASET = "dataset"
+
+
+class HwireGroup(click.Group):
+    """A click group that reports housewire errors as one line."""
+
+    def invoke(self, ctx: click.Context):
+        try:
+            return super().invoke(ctx)
+        except HousewireError as e:
+            click.echo(f"hwire: error: {e}", err=True)
+            sys.exit(1)
+
+
+@click.group(cls=HwireGroup, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="hwire")
+def main() -> None:
+    """housewire: 3D house wireframes with semantics, from RPLAN plans to benchmarks."""
+
+
+@main.command()
+@click.argument("path", type=click.Path(path_type=Path))
+@click.option("--quiet", "-q", is_flag=True, help="Print only the summary line.")
+def validate(path: Path, quiet: bool) -> None:
+    """Check PATH against the format: a dataset directory, a shard, a house
+    file, a folder of published-layout .npz files, or a folder of RPLAN PNGs.
+
+    Prints one line per problem; exits 1 if there is any.
+    """
+    from housewire_data.validate import validate_path
+
+    problems = validate_path(path)
+    if not quiet:
+        for p in problems:
+            click.echo(str(p))
+    if problems:
+        click.echo(f"{path}: {len(problems)} problem(s)", err=True)
+        sys.exit(1)
+    click.echo(f"{path}: valid")
+
+
+@main.command()
+@click.argument("path", type=click.Path(path_type=Path), default=DEFAULT_DATASET)
+def info(path: Path) -> None:
+    """Houses per split, segments and components per house, room types."""
+    from housewire_data.format import read_manifest
+    from housewire_data.load import load_houses
+    from housewire_data.summary import format_summary, summarize
+
+    if path.is_dir() and (path / "manifest.json").exists():
+        manifest = read_manifest(path)
+        splits = {s: load_houses(path, split=s) for s in manifest.splits}
+        click.echo(format_summary(summarize(splits)))
+        if manifest.dropped:
+            click.echo(f"dropped inputs: {len(manifest.dropped)} (listed in {path / 'manifest.json'})")
+    else:
+        click.echo(format_summary(summarize({"all": load_houses(path)})))
+
+
+@main.command()
+@click.argument("path", type=click.Path(path_type=Path), default=DEFAULT_DATASET)
+@click.option("--index", "-i", type=int, default=0, show_default=True, help="Which house to draw.")
+@click.option("--grid", "-g", type=int, default=None, help="Draw a contact sheet of N houses from --index on.")
+@click.option("--split", default=None, help="For a dataset: one split.")
+@click.option("--size", type=(int, int), default=(800, 800), show_default=True, help="Width and height in pixels.")
+@click.option("-o", "--out", type=click.Path(path_type=Path), default=Path("house.png"), show_default=True)
+def render(path: Path, index: int, grid: int | None, split: str | None, size: tuple[int, int], out: Path) -> None:
+    """Draw a house (or a grid of houses) of PATH to a PNG."""
+    from housewire_data.load import load_houses
+    from housewire_data.render import render_houses
+
+    houses = load_houses(path, split=split)
+    n = grid or 1
+    if not 0 <= index < len(houses):
+        raise click.BadParameter(f"{path} has {len(houses)} houses; --index {index} is out of range", param_hint="--index")
+    chosen = [houses[i] for i in range(index, min(len(houses), index + n))]
+    titles = [f"#{index + k}" + (f" plan {h.source}" if h.source >= 0 else "") for k, h in enumerate(chosen)]
+    render_houses(chosen, out, size=size, titles=titles)
+    click.echo(f"wrote {out} ({len(chosen)} house(s))")
+
+
+@main.command("import-official")
+@click.argument("directory", type=click.Path(exists=True, file_okay=False, path_type=Path))
+@click.option("-o", "--out", type=click.Path(path_type=Path), required=True, help="Dataset directory to write.")
+@click.option("--split", default="by-order", show_default=True,
+              help="'by-order' (the authors' first 90 % by id train) or a split name for every house.")
+def import_official_cmd(directory: Path, out: Path, split: str) -> None:
+    """Read a folder of published-layout NNNNN.npz files into format v1."""
+    from housewire_data.official import import_official
+
+    n, dropped = import_official(directory, out, split=split)
+    for d in dropped:
+        click.echo(f"skipped {d.input}: {d.reason}", err=True)
+    click.echo(f"wrote {out}: {n} houses, {len(dropped)} skipped")
+
+
+@main.command("export")
+@click.argument("dataset", type=click.Path(path_type=Path))
+@click.option("--layout", type=click.Choice(["official"]), default="official", show_default=True)
+@click.option("--split", default="all", show_default=True, help="all, train, test, ...")
+@click.option("-o", "--out", type=click.Path(path_type=Path), required=True)
+def export_cmd(dataset: Path, layout: str, split: str, out: Path) -> None:
+    """Write DATASET in the published layout (one NNNNN.npz per house)."""
+    from housewire_data.official import export_official
+
+    n = export_official(dataset, out, split=split)
+    click.echo(f"wrote {n} files to {out}")
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()

@@ -1,0 +1,97 @@
+"""The published layout (one ``NNNNN.npz`` per house) to and from format v1."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .components import house_from_published_order
+from .errors import FormatError
+from .format import DroppedInput, HouseSet, official_files, read_dataset, read_official_file, write_dataset, write_official_file
+from .split import split_by_order
+from .validate import check_geometry, check_published_order
+
+__all__ = ["source_from_name", "official_name", "import_official", "export_official"]
+
+
+def source_from_name(path: Path) -> int:
+    """The plan id a published file's name carries (``00004.npz`` is plan 4), -1 if none."""
+    stem = Path(path).stem
+    return int(stem) if stem.isdigit() else -1
+
+
+def official_name(source: int, index: int) -> str:
+    """The published file name of a house: its source id padded to five digits."""
+    return f"{source:05d}.npz" if source >= 0 else f"house-{index:05d}.npz"
+
+
+def import_official(directory: str | Path, out: str | Path, split: str = "by-order") -> tuple[int, list[DroppedInput]]:
+    """Read a published-layout folder into a format v1 dataset.
+
+    Semantics come from the component order (exterior, rooms, roof); room
+    types are unknown (-1). A file that fails validation is recorded in the
+    manifest's ``dropped`` list and skipped.
+
+    Parameters
+    ----------
+    split : str
+        ``"by-order"``: the authors' rule, the first 90 % by id train, the
+        rest test; any other name puts every house in that split.
+
+    Returns
+    -------
+    (int, list of DroppedInput)
+        Houses written, and the inputs dropped.
+    """
+    files = official_files(directory)
+    if not files:
+        raise FormatError(f"{directory}: no .npz files to import")
+    houses, dropped = [], []
+    for f in files:
+        try:
+            v, ls = read_official_file(f)
+        except (FormatError, OSError) as e:
+            dropped.append(DroppedInput(str(f), str(e).split(": ", 1)[-1]))
+            continue
+        problems = check_geometry(v, ls) or check_published_order(len(v), ls)
+        if problems:
+            dropped.append(DroppedInput(str(f), "; ".join(problems)))
+            continue
+        houses.append(house_from_published_order(v, ls, source_from_name(f)))
+    if split == "by-order":
+        is_test = split_by_order(np.array([h.source if h.source >= 0 else i for i, h in enumerate(houses)]))
+        splits = {
+            "train": HouseSet.from_houses(h for h, t in zip(houses, is_test) if not t),
+            "test": HouseSet.from_houses(h for h, t in zip(houses, is_test) if t),
+        }
+    else:
+        splits = {split: HouseSet.from_houses(houses)}
+    write_dataset(out, splits, parameters={"imported_from": str(directory), "split": split}, dropped=dropped)
+    return len(houses), dropped
+
+
+def export_official(dataset: str | Path, out: str | Path, split: str = "all") -> int:
+    """Write a dataset (or one split) in the published layout, segment order preserved.
+
+    Files are named by source id (``00004.npz`` for plan 4); a source that
+    occurs more than once (augmented copies) gets ``-1``, ``-2``, ... suffixes
+    after its first file.
+
+    Returns
+    -------
+    int
+        Files written.
+    """
+    houses = read_dataset(dataset, split=split)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    seen: dict[str, int] = {}
+    for i, h in enumerate(houses):
+        name = official_name(h.source, i)
+        k = seen.get(name, 0)
+        seen[name] = k + 1
+        if k:
+            name = name.replace(".npz", f"-{k}.npz")
+        write_official_file(out / name, h.vertices, h.lines)
+    return len(houses)

@@ -1,0 +1,121 @@
+"""Pictures of houses: headless PNGs in 3D perspective, coloured by semantics."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from .format import SEMANTIC_EXTERIOR, SEMANTIC_ROOF, SEMANTIC_ROOM, House, atomic_write_bytes
+from .plan_codes import CATEGORY_COLORS, ROOM_TYPE_NAMES
+
+__all__ = ["segment_colors", "render_houses"]
+
+EXTERIOR_COLOR = (0.25, 0.25, 0.25)
+ROOF_COLOR = (0.70, 0.20, 0.15)
+UNKNOWN_ROOM_COLOR = (0.15, 0.45, 0.85)
+
+
+def _rgb(t: int) -> tuple[float, float, float]:
+    r, g, b = CATEGORY_COLORS[t]
+    # Darken RPLAN's pastel fills so thin lines stay visible on white.
+    return (r / 255 * 0.8, g / 255 * 0.8, b / 255 * 0.8)
+
+
+def segment_colors(house: House) -> tuple[np.ndarray, dict[str, tuple[float, float, float]]]:
+    """An RGB colour per segment and the legend entries that occur.
+
+    Returns
+    -------
+    colors : (L, 3) float
+    legend : dict of label to RGB
+    """
+    colors = np.zeros((len(house.lines), 3))
+    legend: dict[str, tuple[float, float, float]] = {}
+    for c in range(house.n_components):
+        mask = house.component == c
+        if not mask.any():
+            continue
+        sem = int(house.semantic[mask][0])
+        if sem == SEMANTIC_EXTERIOR:
+            col, label = EXTERIOR_COLOR, "exterior walls"
+        elif sem == SEMANTIC_ROOF:
+            col, label = ROOF_COLOR, "roof"
+        elif sem == SEMANTIC_ROOM and 0 <= int(house.room_type[c]) in CATEGORY_COLORS:
+            t = int(house.room_type[c])
+            col, label = _rgb(t), ROOM_TYPE_NAMES[t]
+        else:
+            col, label = UNKNOWN_ROOM_COLOR, "room"
+        colors[mask] = col
+        legend.setdefault(label, col)
+    return colors, legend
+
+
+def _draw(ax, house: House, title: str | None) -> dict:
+    from mpl_toolkits.mplot3d.art3d import Line3DCollection
+
+    colors, legend = segment_colors(house)
+    segs = house.vertices[house.lines]
+    ax.add_collection3d(Line3DCollection(segs, colors=colors, linewidths=0.9))
+    v = house.vertices if len(house.vertices) else np.zeros((1, 3))
+    lo, hi = v.min(axis=0), v.max(axis=0)
+    ext = np.maximum(hi - lo, 1e-3)
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    ax.set_zlim(lo[2], hi[2])
+    ax.set_box_aspect(tuple(ext), zoom=1.0)  # true proportions, filling the panel
+    ax.view_init(elev=22, azim=-60)
+    ax.set_proj_type("persp", focal_length=1.2)
+    ax.invert_yaxis()  # rows grow downwards in the plan
+    ax.set_axis_off()
+    if title:
+        ax.set_title(title, fontsize=8)
+    return legend
+
+
+def render_houses(
+    houses: Sequence[House],
+    out: str | Path,
+    size: tuple[int, int] = (800, 800),
+    titles: Sequence[str] | None = None,
+) -> Path:
+    """Render one house, or a contact sheet of several, to a PNG.
+
+    Parameters
+    ----------
+    houses : sequence of House
+        One house gives one view; N houses a grid of ceil(sqrt(N)) columns.
+    out : path
+        The PNG to write (atomically).
+    size : (width, height)
+        Pixels of the image.
+    titles : sequence of str, optional
+        One caption per house.
+    """
+    import io
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
+
+    n = len(houses)
+    cols = int(np.ceil(np.sqrt(n)))
+    rows = int(np.ceil(n / cols))
+    dpi = 100
+    fig = plt.figure(figsize=(size[0] / dpi, size[1] / dpi), dpi=dpi)
+    legend: dict = {}
+    for i, h in enumerate(houses):
+        ax = fig.add_subplot(rows, cols, i + 1, projection="3d")
+        legend.update(_draw(ax, h, titles[i] if titles else None))
+    handles = [Line2D([0], [0], color=c, lw=2, label=k) for k, c in legend.items()]
+    fig.legend(handles=handles, loc="lower center", ncol=min(6, len(handles)), fontsize=7, frameon=False)
+    fig.subplots_adjust(left=0, right=1, top=0.97, bottom=0.06, wspace=0, hspace=0.05)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi)
+    plt.close(fig)
+    out = Path(out)
+    atomic_write_bytes(out, buf.getvalue())
+    return out

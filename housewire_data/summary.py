@@ -1,0 +1,78 @@
+"""What ``hwire info`` prints: counts and distributions of a set of houses."""
+
+from __future__ import annotations
+
+from collections import Counter
+from typing import Mapping
+
+import numpy as np
+
+from .format import HouseSet
+from .plan_codes import ROOM_TYPE_NAMES
+
+__all__ = ["summarize", "text_histogram", "format_summary"]
+
+
+def summarize(splits: Mapping[str, HouseSet]) -> dict:
+    """Counts per split, segments and components per house, room types.
+
+    Returns
+    -------
+    dict
+        ``houses`` per split; ``segments`` and ``components`` as
+        ``{"min", "median", "max", "values"}``; ``room_types`` as counts by name.
+    """
+    all_sets = [s for s in splits.values() if len(s)]
+    segs = np.concatenate([np.diff(s.line_offsets) for s in all_sets]) if all_sets else np.zeros(0, int)
+    comps = np.concatenate([np.diff(s.component_offsets) for s in all_sets]) if all_sets else np.zeros(0, int)
+    types: Counter = Counter()
+    for s in all_sets:
+        for t, n in zip(*np.unique(s.room_type, return_counts=True)):
+            types[int(t)] += int(n)
+
+    def stats(a: np.ndarray) -> dict:
+        if not len(a):
+            return {"min": 0, "median": 0, "max": 0, "values": a}
+        return {"min": int(a.min()), "median": float(np.median(a)), "max": int(a.max()), "values": a}
+
+    # -1 marks the exterior and the roof of every house (and unknown rooms).
+    n_houses = int(len(segs))
+    unknown_rooms = types.pop(-1, 0) - 2 * n_houses
+    room_types = {ROOM_TYPE_NAMES.get(t, f"type {t}"): n for t, n in sorted(types.items())}
+    if unknown_rooms > 0:
+        room_types["unknown"] = unknown_rooms
+    return {
+        "houses": {k: len(v) for k, v in splits.items()},
+        "segments": stats(segs),
+        "components": stats(comps),
+        "room_types": room_types,
+    }
+
+
+def text_histogram(values: np.ndarray, bins: int = 10, width: int = 40) -> list[str]:
+    """A small text histogram, one line per bin: ``[lo, hi) count ####``."""
+    values = np.asarray(values)
+    if not len(values):
+        return ["(no values)"]
+    lo, hi = int(values.min()), int(values.max()) + 1
+    edges = np.unique(np.linspace(lo, hi, min(bins, hi - lo) + 1).round().astype(int))
+    counts, _ = np.histogram(values, bins=edges)
+    top = max(int(counts.max()), 1)
+    pad = len(str(hi))
+    return [
+        f"  {edges[i]:>{pad}}-{edges[i + 1] - 1:<{pad}} {c:>7} {'#' * int(round(width * c / top))}"
+        for i, c in enumerate(counts)
+    ]
+
+
+def format_summary(summary: dict) -> str:
+    lines = ["houses: " + ", ".join(f"{k} {v}" for k, v in summary["houses"].items())
+             + f" (total {sum(summary['houses'].values())})"]
+    for key in ("segments", "components"):
+        s = summary[key]
+        lines.append(f"{key} per house: min {s['min']}, median {s['median']:g}, max {s['max']}")
+        lines += text_histogram(s["values"])
+    if summary["room_types"]:
+        lines.append("room types:")
+        lines += [f"  {name:<14} {n:>8}" for name, n in summary["room_types"].items()]
+    return "\n".join(lines)

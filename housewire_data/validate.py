@@ -1,0 +1,304 @@
+"""The validator behind ``hwire validate``: every rule of ``docs/format.md``.
+
+Checks never raise on bad content: each finding is a :class:`Problem` naming
+the file, the house and what is wrong. Unreadable or truncated files are
+problems too.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Iterable
+
+import numpy as np
+
+from .components import vertex_components
+from .errors import HousewireError
+from .format import (
+    SEMANTIC_EXTERIOR,
+    SEMANTIC_NAMES,
+    SEMANTIC_ROOF,
+    SHARD_KEYS,
+    is_shard_file,
+    official_files,
+    read_manifest,
+    read_official_file,
+    read_shard_arrays,
+    sha256_file,
+)
+
+__all__ = [
+    "Problem",
+    "MAX_ROOM_TYPE",
+    "check_geometry",
+    "check_semantics",
+    "check_published_order",
+    "validate_shard_file",
+    "validate_official_file",
+    "validate_dataset",
+    "validate_path",
+    "register_folder_validator",
+]
+
+#: The largest RPLAN category code (17, interior door).
+MAX_ROOM_TYPE = 17
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One finding of the validator."""
+
+    file: str
+    message: str
+    house: str | None = None
+
+    def __str__(self) -> str:
+        where = f"{self.file}: {self.house}" if self.house else self.file
+        return f"{where}: {self.message}"
+
+
+def check_geometry(vertices: np.ndarray, lines: np.ndarray) -> list[str]:
+    """Problems of a wireframe's arrays, shape to repeated segments.
+
+    Parameters
+    ----------
+    vertices : (V, 3) float
+    lines : (L, 2) int
+
+    Returns
+    -------
+    list of str
+        One message per defect class found, empty for a valid wireframe.
+    """
+    out: list[str] = []
+    if vertices.ndim != 2 or vertices.shape[1] != 3:
+        return [f"vertices have shape {vertices.shape}, expected (V, 3)"]
+    if lines.ndim != 2 or lines.shape[1] != 2:
+        return [f"lines have shape {lines.shape}, expected (L, 2)"]
+    finite = np.isfinite(vertices).all(axis=1)
+    if not finite.all():
+        out.append(f"{int((~finite).sum())} vertices with non-finite coordinates (first: vertex {int(np.argmin(finite))})")
+    elif vertices.size and np.abs(vertices).max() > 1.0:
+        bad = np.abs(vertices).max(axis=1) > 1.0
+        out.append(
+            f"{int(bad.sum())} vertices outside [-1, 1] (first: vertex {int(np.argmax(bad))}, "
+            f"max |coordinate| {float(np.abs(vertices).max()):.6g})"
+        )
+    if len(lines) == 0:
+        out.append("no segments")
+        return out
+    n = len(vertices)
+    bad = (lines < 0) | (lines >= n)
+    if bad.any():
+        row = int(np.argmax(bad.any(axis=1)))
+        out.append(
+            f"{int(bad.any(axis=1).sum())} segments with vertex indices outside [0, {n}) "
+            f"(first: segment {row} = {lines[row].tolist()})"
+        )
+        return out
+    a, b = lines[:, 0], lines[:, 1]
+    zero = (a == b) | (np.all(vertices[a] == vertices[b], axis=1) if finite.all() else (a == b))
+    if zero.any():
+        out.append(f"{int(zero.sum())} zero-length segments (first: segment {int(np.argmax(zero))})")
+    pairs = np.sort(lines, axis=1)
+    _, first, counts = np.unique(pairs, axis=0, return_index=True, return_counts=True)
+    if (counts > 1).any():
+        seen = np.zeros(len(lines), dtype=bool)
+        seen[first] = True
+        dup = int(np.argmin(seen))
+        orig = int(np.flatnonzero((pairs == pairs[dup]).all(axis=1))[0])
+        out.append(f"{int((counts - 1).sum())} repeated segments (first: segment {dup} repeats segment {orig})")
+    return out
+
+
+def check_semantics(
+    n_vertices: int, lines: np.ndarray, semantic: np.ndarray, component: np.ndarray, room_type: np.ndarray
+) -> list[str]:
+    """Problems of a house's labels, given geometry that passed :func:`check_geometry`.
+
+    Parameters
+    ----------
+    n_vertices : int
+    lines : (L, 2) int
+    semantic : (L,) uint8
+    component : (L,) int32
+    room_type : (C,) int16
+    """
+    out: list[str] = []
+    L, C = len(lines), len(room_type)
+    if semantic.shape != (L,) or component.shape != (L,):
+        return [f"semantic {semantic.shape} and component {component.shape} must both have shape ({L},)"]
+    unknown = sorted(set(np.unique(semantic).tolist()) - set(SEMANTIC_NAMES))
+    if unknown:
+        out.append(f"unknown semantic codes {unknown} (known: {sorted(SEMANTIC_NAMES)})")
+    if L == 0:
+        return out
+    if component.min() < 0 or component.max() >= C:
+        return out + [f"component indices outside [0, {C}) (room_type has {C} entries)"]
+    if np.any(np.diff(component) < 0):
+        i = int(np.argmax(np.diff(component) < 0))
+        out.append(f"segments are not grouped by component in index order (segment {i + 1} goes back from {component[i]} to {component[i + 1]})")
+    used = np.unique(component)
+    if len(used) != C:
+        out.append(f"{C - len(used)} components have no segment")
+    labels = vertex_components(n_vertices, lines)[lines[:, 0]]
+    pairs = np.unique(np.stack([component, labels], axis=1), axis=0)
+    if len(pairs) != len(np.unique(pairs[:, 0])):
+        c = int(pairs[np.argmax(np.diff(pairs[:, 0]) == 0), 0]) if len(pairs) > 1 else 0
+        out.append(f"component {c} is not connected (its segments form several connected pieces)")
+    if len(pairs) != len(np.unique(pairs[:, 1])):
+        out.append("segments of different components are connected to each other")
+    sem_pairs = np.unique(np.stack([component, semantic.astype(np.int64)], axis=1), axis=0)
+    if len(sem_pairs) != len(np.unique(sem_pairs[:, 0])):
+        out.append("a component mixes semantic codes")
+    elif not unknown:
+        per_comp = np.full(C, -1, dtype=np.int64)
+        per_comp[sem_pairs[:, 0]] = sem_pairs[:, 1]
+        present = per_comp[per_comp >= 0]
+        if np.any(np.diff(present) < 0):
+            out.append("components are not in semantic order (exterior walls, rooms, roof)")
+        outer = np.isin(per_comp, [SEMANTIC_EXTERIOR, SEMANTIC_ROOF])
+        if np.any(room_type[outer] != -1):
+            out.append("room_type must be -1 for exterior and roof components")
+    if room_type.size and (room_type.min() < -1 or room_type.max() > MAX_ROOM_TYPE):
+        out.append(f"room_type values outside [-1, {MAX_ROOM_TYPE}]")
+    return out
+
+
+def check_published_order(n_vertices: int, lines: np.ndarray) -> list[str]:
+    """The published layout implies semantics by order: each component's
+    segments must be contiguous."""
+    if len(lines) == 0:
+        return []
+    raw = vertex_components(n_vertices, lines)[lines[:, 0]]
+    runs = np.count_nonzero(np.diff(raw)) + 1
+    if runs != len(np.unique(raw)):
+        return ["segments of a component are not contiguous, so the component order carries no semantics"]
+    return []
+
+
+def _check_shard_layout(arrays: dict[str, np.ndarray]) -> list[str]:
+    out = []
+    for key, dtype in SHARD_KEYS.items():
+        if key not in arrays:
+            out.append(f"missing array {key!r}")
+        elif dtype is not None and arrays[key].dtype != np.dtype(dtype):
+            out.append(f"array {key!r} has dtype {arrays[key].dtype}, expected {np.dtype(dtype)}")
+    if out:
+        return out
+    for key, width in (("vertices", 3), ("lines", 2)):
+        if arrays[key].ndim != 2 or arrays[key].shape[1] != width:
+            out.append(f"array {key!r} has shape {arrays[key].shape}, expected (-1, {width})")
+    n = arrays["source"].shape[0]
+    for key, rows in (("vertex_offsets", "vertices"), ("line_offsets", "lines"), ("component_offsets", "room_type")):
+        off = arrays[key]
+        if off.shape != (n + 1,) or off[0] != 0 or off[-1] != arrays[rows].shape[0] or np.any(np.diff(off) < 0):
+            out.append(f"array {key!r} is not a valid offset array for {n} houses and {arrays[rows].shape[0]} rows")
+    for key in ("semantic", "component"):
+        if arrays[key].shape != (arrays["lines"].shape[0],):
+            out.append(f"array {key!r} has shape {arrays[key].shape}, expected ({arrays['lines'].shape[0]},)")
+    return out
+
+
+def validate_shard_file(path: str | Path) -> list[Problem]:
+    """Every problem of a format v1 shard or house file."""
+    path = Path(path)
+    try:
+        arrays = read_shard_arrays(path)
+    except HousewireError as e:
+        return [Problem(str(path), str(e).removeprefix(f"{path}: "))]
+    layout = _check_shard_layout(arrays)
+    if layout:
+        return [Problem(str(path), m) for m in layout]
+    out: list[Problem] = []
+    vo, lo, co = arrays["vertex_offsets"], arrays["line_offsets"], arrays["component_offsets"]
+    for i in range(len(arrays["source"])):
+        v = arrays["vertices"][vo[i] : vo[i + 1]]
+        ls = arrays["lines"][lo[i] : lo[i + 1]]
+        msgs = check_geometry(v, ls)
+        if not any("outside [0," in m for m in msgs) and len(ls):
+            msgs += check_semantics(
+                len(v), ls, arrays["semantic"][lo[i] : lo[i + 1]], arrays["component"][lo[i] : lo[i + 1]],
+                arrays["room_type"][co[i] : co[i + 1]],
+            )
+        house = f"house {i} (source {int(arrays['source'][i])})"
+        out += [Problem(str(path), m, house) for m in msgs]
+    return out
+
+
+def validate_official_file(path: str | Path) -> list[Problem]:
+    """Every problem of a published-layout file."""
+    path = Path(path)
+    try:
+        v, ls = read_official_file(path)
+    except HousewireError as e:
+        return [Problem(str(path), str(e).removeprefix(f"{path}: "))]
+    msgs = check_geometry(v, ls)
+    if not msgs:
+        msgs = check_published_order(len(v), ls)
+    return [Problem(str(path), m) for m in msgs]
+
+
+def validate_dataset(directory: str | Path) -> list[Problem]:
+    """A dataset directory: its manifest, each shard's checksum and contents."""
+    directory = Path(directory)
+    try:
+        manifest = read_manifest(directory)
+    except HousewireError as e:
+        return [Problem(str(directory / "manifest.json"), str(e).split(": ", 1)[-1])]
+    out: list[Problem] = []
+    per_split: dict[str, int] = {}
+    for s in manifest.shards:
+        path = directory / s.file
+        per_split[s.split] = per_split.get(s.split, 0) + s.houses
+        if not path.exists():
+            out.append(Problem(str(path), "listed in the manifest but missing"))
+            continue
+        if sha256_file(path) != s.sha256:
+            out.append(Problem(str(path), "sha256 does not match the manifest (the shard changed after it was written)"))
+        problems = validate_shard_file(path)
+        out += problems
+        if not problems:
+            with np.load(path, allow_pickle=False) as z:
+                n = int(z["source"].shape[0])
+            if n != s.houses:
+                out.append(Problem(str(path), f"holds {n} houses, the manifest says {s.houses}"))
+    for split, ids in manifest.splits.items():
+        if per_split.get(split, 0) != len(ids):
+            out.append(Problem(str(directory / "manifest.json"), f"split {split!r} lists {len(ids)} houses, its shards hold {per_split.get(split, 0)}"))
+    return out
+
+
+_FOLDER_VALIDATORS: list[tuple[Callable[[Path], bool], Callable[[Path], list[Problem]]]] = []
+
+
+def register_folder_validator(applies: Callable[[Path], bool], validate: Callable[[Path], list[Problem]]) -> None:
+    """Let another kind of folder (RPLAN plans) plug into :func:`validate_path`."""
+    _FOLDER_VALIDATORS.append((applies, validate))
+
+
+def validate_path(path: str | Path) -> list[Problem]:
+    """Validate a dataset directory, a shard, a house file, or a folder of
+    published-layout files (or of RPLAN plans, once registered)."""
+    path = Path(path)
+    if not path.exists():
+        return [Problem(str(path), "no such file or directory")]
+    if path.is_dir():
+        if (path / "manifest.json").exists():
+            return validate_dataset(path)
+        for applies, validate in _FOLDER_VALIDATORS:
+            if applies(path):
+                return validate(path)
+        files = official_files(path)
+        if not files:
+            return [Problem(str(path), "neither a dataset (no manifest.json) nor a folder of .npz or .png files")]
+        return _validate_files(files)
+    return _validate_files([path])
+
+
+def _validate_files(files: Iterable[Path]) -> list[Problem]:
+    out: list[Problem] = []
+    for f in files:
+        out += validate_shard_file(f) if is_shard_file(f) else validate_official_file(f)
+    return out
