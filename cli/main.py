@@ -45,6 +45,7 @@ def validate(path: Path, quiet: bool) -> None:
 
     Prints one line per problem; exits 1 if there is any.
     """
+    import housewire_data.plan_check  # noqa: F401  (registers the RPLAN folder check)
     from housewire_data.validate import validate_path
 
     problems = validate_path(path)
@@ -123,6 +124,37 @@ def export_cmd(dataset: Path, layout: str, split: str, out: Path) -> None:
 
     n = export_official(dataset, out, split=split)
     click.echo(f"wrote {n} files to {out}")
+
+
+@main.command("synth-plans")
+@click.option("-n", "count", type=click.IntRange(min=1), default=200, show_default=True, help="How many plans.")
+@click.option("-o", "--out", type=click.Path(path_type=Path), default=Path("plans"), show_default=True)
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--defects", is_flag=True, help="Add the defects real RPLAN files have.")
+def synth_plans_cmd(count: int, out: Path, seed: int, defects: bool) -> None:
+    """Write N synthetic floor plans 0.png ... N-1.png in exactly RPLAN's format."""
+    from housewire_data.synth import synth_plans
+
+    synth_plans(count, out, seed=seed, defects=defects)
+    click.echo(f"wrote {count} plans to {out}")
+
+
+@main.command("render-plan")
+@click.argument("path", type=click.Path(exists=True, path_type=Path))
+@click.option("--grid", "-g", type=int, default=None, help="For a folder: draw the first N plans.")
+@click.option("-o", "--out", type=click.Path(path_type=Path), default=Path("plan.png"), show_default=True)
+def render_plan_cmd(path: Path, grid: int | None, out: Path) -> None:
+    """Draw an RPLAN plan (or a grid of a folder's plans) in RPLAN's colours."""
+    from housewire_data.plan_check import plan_files
+    from housewire_data.plan_render import render_plans
+    from housewire_data.rplan import read_plan
+
+    files = plan_files(path)[: grid or 16] if path.is_dir() else [path]
+    if not files:
+        raise click.BadParameter(f"{path} holds no .png plans", param_hint="PATH")
+    plans = [read_plan(f) for f in files]
+    render_plans([p.category for p in plans], out, titles=[f.name for f in files])
+    click.echo(f"wrote {out} ({len(plans)} plan(s))")
 
 
 if __name__ == "__main__":  # pragma: no cover

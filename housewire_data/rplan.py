@@ -1,0 +1,196 @@
+"""Reading and checking RPLAN floor-plan PNGs (``docs`` of the shared RPLAN format).
+
+A plan is a 256 x 256 RGBA uint8 image: channel 0 boundary (127 exterior wall,
+255 front door), 1 category, 2 room instance (1..N), 3 inside mask (255).
+:func:`check_plan` separates hard violations (errors) from the defects real
+RPLAN files have (warnings); :func:`read_plan` raises on the former.
+"""
+
+from __future__ import annotations
+
+import io
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy import ndimage
+
+from .errors import PlanError, ReadError
+from .plan_codes import (
+    BOUNDARY_EXTERIOR_WALL,
+    BOUNDARY_FRONT_DOOR,
+    EXTERIOR_WALL,
+    FRONT_DOOR,
+    INSIDE,
+    INTERIOR_DOOR,
+    INTERIOR_WALL,
+    ROOM_TYPES,
+)
+
+__all__ = ["PLAN_SIZE", "TINY_ROOM_PIXELS", "Plan", "decode_png", "check_plan", "read_plan", "plan_id_from_name", "encode_png"]
+
+PLAN_SIZE = 256
+#: Rooms smaller than this many pixels are reported as tiny.
+TINY_ROOM_PIXELS = 16
+
+
+@dataclass(frozen=True)
+class Plan:
+    """The four channels of a plan, each ``(256, 256) uint8``, and its id."""
+
+    boundary: np.ndarray
+    category: np.ndarray
+    instance: np.ndarray
+    inside: np.ndarray
+    plan_id: int
+    warnings: tuple[str, ...] = ()
+
+    @property
+    def n_rooms(self) -> int:
+        return int(self.instance.max())
+
+
+def plan_id_from_name(path: str | Path) -> int:
+    """RPLAN names files ``<id>.png``; -1 where the stem is not a number."""
+    stem = Path(path).stem
+    return int(stem) if stem.isdigit() else -1
+
+
+def decode_png(data: bytes, where: str) -> np.ndarray:
+    """PNG bytes to a ``(H, W, C) uint8`` array, checking size and mode.
+
+    Raises
+    ------
+    PlanError
+        Not 256 x 256, not RGBA, or not 8 bits per channel.
+    ReadError
+        Not a readable PNG.
+    """
+    from PIL import Image, UnidentifiedImageError
+
+    try:
+        with Image.open(io.BytesIO(data)) as im:
+            mode, size = im.mode, im.size
+            if im.format != "PNG":
+                raise PlanError(f"{where}: not a PNG file ({im.format})")
+            if mode != "RGBA":
+                raise PlanError(f"{where}: image mode is {mode}, expected RGBA (4 channels of uint8)")
+            if size != (PLAN_SIZE, PLAN_SIZE):
+                raise PlanError(f"{where}: image is {size[0]} x {size[1]}, expected {PLAN_SIZE} x {PLAN_SIZE}")
+            arr = np.asarray(im)
+    except (UnidentifiedImageError, OSError, SyntaxError, ValueError) as e:
+        if isinstance(e, PlanError):
+            raise
+        raise ReadError(f"{where}: unreadable or truncated PNG ({e})") from None
+    if arr.dtype != np.uint8:
+        raise PlanError(f"{where}: pixels are {arr.dtype}, expected uint8")
+    return arr
+
+
+def encode_png(rgba: np.ndarray) -> bytes:
+    """A ``(256, 256, 4) uint8`` plan as PNG bytes (deterministic)."""
+    from PIL import Image
+
+    buf = io.BytesIO()
+    Image.fromarray(np.ascontiguousarray(rgba, dtype=np.uint8), "RGBA").save(buf, format="PNG")
+    return buf.getvalue()
+
+
+def _bad_values(arr: np.ndarray, allowed) -> list[int]:
+    return sorted(set(np.unique(arr).tolist()) - set(allowed))
+
+
+def check_plan(rgba: np.ndarray) -> tuple[list[str], list[str]]:
+    """Hard violations and tolerable defects of a decoded plan.
+
+    Parameters
+    ----------
+    rgba : (256, 256, 4) uint8
+
+    Returns
+    -------
+    errors, warnings : list of str
+    """
+    errors: list[str] = []
+    warnings: list[str] = []
+    boundary, category, instance, inside = (rgba[..., k] for k in range(4))
+    bad = _bad_values(boundary, (0, BOUNDARY_EXTERIOR_WALL, BOUNDARY_FRONT_DOOR))
+    if bad:
+        errors.append(f"boundary channel has values {bad[:8]}, expected 0, 127 or 255")
+    bad = _bad_values(category, range(0, 18))
+    if bad:
+        errors.append(f"category channel has unknown values {bad[:8]} (codes are 0-17)")
+    bad = _bad_values(inside, (0, INSIDE))
+    if bad:
+        errors.append(f"inside channel has values {bad[:8]}, expected 0 or 255")
+    if errors:
+        return errors, warnings
+    if not boundary.any():
+        return ["no exterior wall: the boundary channel is empty"], warnings
+    wall = boundary == BOUNDARY_EXTERIOR_WALL
+    door = boundary == BOUNDARY_FRONT_DOOR
+    if np.any(category[wall] != EXTERIOR_WALL) or np.any(category[door] != FRONT_DOOR):
+        errors.append("category and boundary disagree (boundary 127 must be category 14, 255 must be 15)")
+    if np.any((boundary > 0) & (inside > 0)):
+        errors.append("exterior wall or front door pixels are marked inside")
+    n = int(instance.max())
+    if n == 0:
+        errors.append("no rooms: the instance channel is empty")
+        return errors, warnings
+    ids, first = np.unique(instance, return_index=True)
+    ids = ids[ids > 0]
+    if len(ids) != n:
+        missing = sorted(set(range(1, n + 1)) - set(ids.tolist()))
+        errors.append(f"instance ids must run 1..{n}; missing {missing[:8]}")
+    room = instance > 0
+    if np.any(room & (inside == 0)):
+        errors.append(f"{int(np.sum(room & (inside == 0)))} room pixels lie outside the inside mask")
+    cats = category[room].astype(np.int64) * 256 + instance[room]
+    pairs = np.unique(cats)
+    if len(pairs) != len(ids):
+        errors.append("an instance covers more than one room category")
+    bad = _bad_values(pairs // 256, ROOM_TYPES)
+    if bad:
+        errors.append(f"rooms of non-room categories {bad} (rooms are categories 0-12)")
+    if errors:
+        return errors, warnings
+    stray = (inside > 0) & ~room & ~np.isin(category, (INTERIOR_WALL, INTERIOR_DOOR))
+    if stray.any():
+        warnings.append(f"{int(stray.sum())} stray inside pixels with instance 0")
+    sizes = np.bincount(instance.ravel(), minlength=n + 1)[1:]
+    tiny = np.flatnonzero(sizes < TINY_ROOM_PIXELS) + 1
+    if len(tiny):
+        warnings.append(f"tiny rooms {tiny.tolist()} (under {TINY_ROOM_PIXELS} pixels)")
+    doors, nd = ndimage.label(category == INTERIOR_DOOR)
+    if nd:
+        areas = np.bincount(doors.ravel())[1:]
+        boxes = ndimage.find_objects(doors)
+        merged = sum(1 for a, b in zip(areas, boxes) if a != (b[0].stop - b[0].start) * (b[1].stop - b[1].start))
+        if merged:
+            warnings.append(f"{merged} non-rectangular door regions (merged doors)")
+    return errors, warnings
+
+
+def read_plan(path: str | Path) -> Plan:
+    """Read and validate one RPLAN PNG.
+
+    Raises
+    ------
+    ReadError
+        Missing, unreadable or truncated file.
+    PlanError
+        A hard violation of the format (the message names the file).
+    """
+    path = Path(path)
+    try:
+        data = path.read_bytes()
+    except OSError as e:
+        raise ReadError(f"{path}: cannot read ({e.strerror or e})") from None
+    rgba = decode_png(data, str(path))
+    errors, warnings = check_plan(rgba)
+    if errors:
+        raise PlanError(f"{path}: {errors[0]}" + (f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""))
+    return Plan(
+        boundary=rgba[..., 0].copy(), category=rgba[..., 1].copy(), instance=rgba[..., 2].copy(),
+        inside=rgba[..., 3].copy(), plan_id=plan_id_from_name(path), warnings=tuple(warnings),
+    )

@@ -1,0 +1,80 @@
+"""The RPLAN reader rejects broken files with a message naming the problem."""
+
+import io
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from housewire_data.errors import PlanError, ReadError
+from housewire_data.rplan import encode_png, read_plan
+from housewire_data.synth import generate_plan
+
+
+@pytest.fixture
+def plan():
+    return generate_plan(np.random.default_rng([5, 0]))
+
+
+def write(tmp_path, arr, mode=None, name="12.png"):
+    p = tmp_path / name
+    Image.fromarray(arr, mode).save(p) if mode else p.write_bytes(encode_png(arr))
+    return p
+
+
+def test_good_plan_reads(tmp_path, plan):
+    p = read_plan(write(tmp_path, plan))
+    assert p.plan_id == 12 and p.boundary.shape == (256, 256) and p.warnings == ()
+    assert np.array_equal(p.instance, plan[..., 2])
+
+
+def test_wrong_size(tmp_path, plan):
+    with pytest.raises(PlanError, match=r"12.png: image is 128 x 128, expected 256 x 256"):
+        read_plan(write(tmp_path, np.ascontiguousarray(plan[:128, :128])))
+
+
+def test_rgb_instead_of_rgba(tmp_path, plan):
+    with pytest.raises(PlanError, match="image mode is RGB, expected RGBA"):
+        read_plan(write(tmp_path, np.ascontiguousarray(plan[..., :3]), "RGB"))
+
+
+def test_truncated_png(tmp_path, plan):
+    p = tmp_path / "3.png"
+    p.write_bytes(encode_png(plan)[:200])
+    with pytest.raises(ReadError, match="3.png: unreadable or truncated PNG"):
+        read_plan(p)
+
+
+def test_unknown_category(tmp_path, plan):
+    bad = plan.copy()
+    bad[0, 0, 1] = 40
+    with pytest.raises(PlanError, match=r"unknown values \[40\]"):
+        read_plan(write(tmp_path, bad))
+
+
+def test_room_outside_inside_mask(tmp_path, plan):
+    bad = plan.copy()
+    r, c = np.argwhere(bad[..., 2] == 1)[0]
+    bad[r, c, 3] = 0
+    with pytest.raises(PlanError, match="1 room pixels lie outside the inside mask"):
+        read_plan(write(tmp_path, bad))
+
+
+def test_instance_gap(tmp_path, plan):
+    bad = plan.copy()
+    bad[..., 2][bad[..., 2] == 2] = bad[..., 2].max() + 1
+    with pytest.raises(PlanError, match="instance ids must run"):
+        read_plan(write(tmp_path, bad))
+
+
+def test_category_boundary_disagree(tmp_path, plan):
+    bad = plan.copy()
+    r, c = np.argwhere(bad[..., 0] == 127)[0]
+    bad[r, c, 1] = 16
+    with pytest.raises(PlanError, match="category and boundary disagree"):
+        read_plan(write(tmp_path, bad))
+
+
+def test_missing_file(tmp_path):
+    with pytest.raises(ReadError, match="nope.png: cannot read"):
+        read_plan(tmp_path / "nope.png")
