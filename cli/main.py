@@ -157,5 +157,37 @@ def render_plan_cmd(path: Path, grid: int | None, out: Path) -> None:
     click.echo(f"wrote {out} ({len(plans)} plan(s))")
 
 
+@main.command("build-dataset")
+@click.argument("plans", type=click.Path(path_type=Path))
+@click.option("-o", "--out", type=click.Path(path_type=Path), default=Path(DEFAULT_DATASET), show_default=True)
+@click.option("--workers", type=click.IntRange(min=1), default=None, help="Processes (default: all cores).")
+@click.option("--seed", type=int, default=0, show_default=True, help="Wall heights and the train/test split.")
+@click.option("--wall-height", type=float, default=None, help="Fixed wall height in px (default: drawn in 28-32 px).")
+@click.option("--roof", type=click.Choice(["hip", "gable", "mansard"]), default="hip", show_default=True)
+@click.option("--roof-max-height", type=float, default=None, help="Cap in px above the eave (gable, mansard).")
+@click.option("--overhang", type=float, default=8.0, show_default=True, help="Eave offset in px.")
+@click.option("--order", type=click.Choice(["semantic", "zyx"]), default="semantic", show_default=True)
+@click.option("--max-segments", type=click.IntRange(min=1), default=400, show_default=True,
+              help="Keep houses with fewer segments.")
+@click.option("--split-by-order", is_flag=True, help="The authors' split: the first 90 % of plans by id train.")
+@click.option("--chunk-size", type=click.IntRange(min=1), default=256, show_default=True,
+              help="Plans per resumable chunk.")
+def build_dataset_cmd(plans: Path, out: Path, workers, seed, wall_height, roof, roof_max_height, overhang, order,
+                      max_segments, split_by_order, chunk_size) -> None:
+    """Build 3D house wireframes from a folder of RPLAN PNGs into a format v1 dataset.
+
+    A killed run, started again with the same options, resumes where it stopped.
+    """
+    from housewire_data.build import BuildParams
+    from housewire_data.dataset_build import DatasetOptions, build_dataset
+
+    params = BuildParams(seed=seed, wall_height=wall_height, roof=roof, roof_max_height=roof_max_height,
+                         overhang=overhang, order=order, max_segments=max_segments)
+    m = build_dataset(plans, out, params, DatasetOptions(split_by_order=split_by_order, chunk_size=chunk_size),
+                      workers=workers)
+    counts = ", ".join(f"{k} {v}" for k, v in m.counts.items())
+    click.echo(f"wrote {out}: {counts}; {len(m.dropped)} plans dropped, {len(m.warnings)} repaired (see manifest.json)")
+
+
 if __name__ == "__main__":  # pragma: no cover
     main()

@@ -42,6 +42,7 @@ __all__ = [
     "SEMANTIC_ROOF",
     "SEMANTIC_NAMES",
     "SHARD_KEYS",
+    "SEGMENT_ORDERS",
     "House",
     "HouseSet",
     "ShardInfo",
@@ -76,6 +77,7 @@ SEMANTIC_NAMES = {SEMANTIC_EXTERIOR: "exterior wall", SEMANTIC_ROOM: "room wall"
 SHARD_KEYS: dict[str, Any] = {
     "format_name": None,
     "format_version": None,
+    "segment_order": None,
     "vertices": np.float64,
     "lines": np.int32,
     "semantic": np.uint8,
@@ -86,6 +88,8 @@ SHARD_KEYS: dict[str, Any] = {
     "line_offsets": np.int64,
     "component_offsets": np.int64,
 }
+
+SEGMENT_ORDERS = ("semantic", "zyx")
 
 # A fixed timestamp for zip members: same houses, same bytes.
 _ZIP_EPOCH = (1980, 1, 1, 0, 0, 0)
@@ -177,6 +181,8 @@ class HouseSet:
     vertex_offsets: np.ndarray
     line_offsets: np.ndarray
     component_offsets: np.ndarray
+    #: "semantic" (components contiguous, the published order) or "zyx" (the ablation)
+    segment_order: str = "semantic"
 
     def __len__(self) -> int:
         return int(self.source.shape[0])
@@ -204,10 +210,10 @@ class HouseSet:
             yield self[i]
 
     def arrays(self) -> dict[str, np.ndarray]:
-        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "segment_order"}
 
     @classmethod
-    def from_houses(cls, houses: Iterable[House]) -> "HouseSet":
+    def from_houses(cls, houses: Iterable[House], segment_order: str = "semantic") -> "HouseSet":
         """Pack houses into one set (copies their arrays)."""
         houses = list(houses)
 
@@ -232,6 +238,7 @@ class HouseSet:
             vertex_offsets=offsets([h.vertices.shape[0] for h in houses]),
             line_offsets=offsets([h.lines.shape[0] for h in houses]),
             component_offsets=offsets([h.room_type.shape[0] for h in houses]),
+            segment_order=segment_order,
         )
 
     @classmethod
@@ -241,6 +248,9 @@ class HouseSet:
             return sets[0]
         if not sets:
             return cls.from_houses([])
+        orders = {s.segment_order for s in sets}
+        if len(orders) > 1:
+            raise FormatError(f"cannot join houses stored in different segment orders {sorted(orders)}")
 
         def offsets(name: str) -> np.ndarray:
             parts, base = [np.zeros(1, dtype=np.int64)], 0
@@ -260,10 +270,11 @@ class HouseSet:
             vertex_offsets=offsets("vertex_offsets"),
             line_offsets=offsets("line_offsets"),
             component_offsets=offsets("component_offsets"),
+            segment_order=sets[0].segment_order,
         )
 
     def select(self, indices: Sequence[int]) -> "HouseSet":
-        return HouseSet.from_houses(self[int(i)] for i in indices)
+        return HouseSet.from_houses((self[int(i)] for i in indices), self.segment_order)
 
 
 # --------------------------------------------------------------------------- bytes
@@ -323,6 +334,7 @@ def encode_shard(houses: HouseSet | Iterable[House], compress: bool = True) -> b
     arrays: dict[str, np.ndarray] = {
         "format_name": _str_array(FORMAT_NAME),
         "format_version": _str_array(FORMAT_VERSION),
+        "segment_order": _str_array(houses.segment_order),
     }
     for key, dtype in SHARD_KEYS.items():
         if dtype is not None:
@@ -391,7 +403,9 @@ def read_shard(path: str | os.PathLike) -> HouseSet:
     """
     path = Path(path)
     arrays = read_shard_arrays(path)
-    fields = {}
+    fields: dict[str, Any] = {"segment_order": str(arrays.get("segment_order", "semantic"))}
+    if fields["segment_order"] not in SEGMENT_ORDERS:
+        raise FormatError(f"{path}: unknown segment_order {fields['segment_order']!r} (known: {', '.join(SEGMENT_ORDERS)})")
     for key, dtype in SHARD_KEYS.items():
         if dtype is None:
             continue

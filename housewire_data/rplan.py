@@ -96,8 +96,13 @@ def encode_png(rgba: np.ndarray) -> bytes:
     return buf.getvalue()
 
 
+def _present(arr: np.ndarray) -> np.ndarray:
+    """The values a uint8 array holds (a bincount: far faster than np.unique here)."""
+    return np.flatnonzero(np.bincount(arr.ravel(), minlength=256))
+
+
 def _bad_values(arr: np.ndarray, allowed) -> list[int]:
-    return sorted(set(np.unique(arr).tolist()) - set(allowed))
+    return sorted(set(_present(arr).tolist()) - set(allowed))
 
 
 def check_plan(rgba: np.ndarray) -> tuple[list[str], list[str]]:
@@ -113,7 +118,8 @@ def check_plan(rgba: np.ndarray) -> tuple[list[str], list[str]]:
     """
     errors: list[str] = []
     warnings: list[str] = []
-    boundary, category, instance, inside = (rgba[..., k] for k in range(4))
+    # contiguous channels: every test below reads them whole
+    boundary, category, instance, inside = np.moveaxis(rgba, -1, 0).copy()
     bad = _bad_values(boundary, (0, BOUNDARY_EXTERIOR_WALL, BOUNDARY_FRONT_DOOR))
     if bad:
         errors.append(f"boundary channel has values {bad[:8]}, expected 0, 127 or 255")
@@ -137,7 +143,7 @@ def check_plan(rgba: np.ndarray) -> tuple[list[str], list[str]]:
     if n == 0:
         errors.append("no rooms: the instance channel is empty")
         return errors, warnings
-    ids, first = np.unique(instance, return_index=True)
+    ids = _present(instance)
     ids = ids[ids > 0]
     if len(ids) != n:
         missing = sorted(set(range(1, n + 1)) - set(ids.tolist()))
@@ -146,7 +152,7 @@ def check_plan(rgba: np.ndarray) -> tuple[list[str], list[str]]:
     if np.any(room & (inside == 0)):
         errors.append(f"{int(np.sum(room & (inside == 0)))} room pixels lie outside the inside mask")
     cats = category[room].astype(np.int64) * 256 + instance[room]
-    pairs = np.unique(cats)
+    pairs = np.flatnonzero(np.bincount(cats, minlength=1))
     if len(pairs) != len(ids):
         errors.append("an instance covers more than one room category")
     bad = _bad_values(pairs // 256, ROOM_TYPES)
@@ -190,7 +196,6 @@ def read_plan(path: str | Path) -> Plan:
     errors, warnings = check_plan(rgba)
     if errors:
         raise PlanError(f"{path}: {errors[0]}" + (f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""))
-    return Plan(
-        boundary=rgba[..., 0].copy(), category=rgba[..., 1].copy(), instance=rgba[..., 2].copy(),
-        inside=rgba[..., 3].copy(), plan_id=plan_id_from_name(path), warnings=tuple(warnings),
-    )
+    boundary, category, instance, inside = np.moveaxis(rgba, -1, 0).copy()
+    return Plan(boundary=boundary, category=category, instance=instance, inside=inside,
+                plan_id=plan_id_from_name(path), warnings=tuple(warnings))

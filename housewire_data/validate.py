@@ -19,6 +19,7 @@ from .format import (
     SEMANTIC_EXTERIOR,
     SEMANTIC_NAMES,
     SEMANTIC_ROOF,
+    SEGMENT_ORDERS,
     SHARD_KEYS,
     is_shard_file,
     official_files,
@@ -113,7 +114,8 @@ def check_geometry(vertices: np.ndarray, lines: np.ndarray) -> list[str]:
 
 
 def check_semantics(
-    n_vertices: int, lines: np.ndarray, semantic: np.ndarray, component: np.ndarray, room_type: np.ndarray
+    n_vertices: int, lines: np.ndarray, semantic: np.ndarray, component: np.ndarray, room_type: np.ndarray,
+    contiguous: bool = True,
 ) -> list[str]:
     """Problems of a house's labels, given geometry that passed :func:`check_geometry`.
 
@@ -124,6 +126,9 @@ def check_semantics(
     semantic : (L,) uint8
     component : (L,) int32
     room_type : (C,) int16
+    contiguous : bool
+        Require each component's segments to be one run, in component order
+        (the ``semantic`` segment order; ``zyx`` interleaves components).
     """
     out: list[str] = []
     L, C = len(lines), len(room_type)
@@ -136,7 +141,7 @@ def check_semantics(
         return out
     if component.min() < 0 or component.max() >= C:
         return out + [f"component indices outside [0, {C}) (room_type has {C} entries)"]
-    if np.any(np.diff(component) < 0):
+    if contiguous and np.any(np.diff(component) < 0):
         i = int(np.argmax(np.diff(component) < 0))
         out.append(f"segments are not grouped by component in index order (segment {i + 1} goes back from {component[i]} to {component[i + 1]})")
     used = np.unique(component)
@@ -212,6 +217,9 @@ def validate_shard_file(path: str | Path) -> list[Problem]:
     if layout:
         return [Problem(str(path), m) for m in layout]
     out: list[Problem] = []
+    order = str(arrays["segment_order"])
+    if order not in SEGMENT_ORDERS:
+        return [Problem(str(path), f"unknown segment_order {order!r} (known: {', '.join(SEGMENT_ORDERS)})")]
     vo, lo, co = arrays["vertex_offsets"], arrays["line_offsets"], arrays["component_offsets"]
     for i in range(len(arrays["source"])):
         v = arrays["vertices"][vo[i] : vo[i + 1]]
@@ -220,7 +228,7 @@ def validate_shard_file(path: str | Path) -> list[Problem]:
         if not any("outside [0," in m for m in msgs) and len(ls):
             msgs += check_semantics(
                 len(v), ls, arrays["semantic"][lo[i] : lo[i + 1]], arrays["component"][lo[i] : lo[i + 1]],
-                arrays["room_type"][co[i] : co[i + 1]],
+                arrays["room_type"][co[i] : co[i + 1]], contiguous=order == "semantic",
             )
         house = f"house {i} (source {int(arrays['source'][i])})"
         out += [Problem(str(path), m, house) for m in msgs]

@@ -1,0 +1,206 @@
+"""One RPLAN plan to one 3D house wireframe: the per-plan pipeline.
+
+Read plan -> polygons (exterior and rooms, pixel-index convention) -> prisms
+between ``z = -h/2`` and ``z = +h/2`` -> a CGAL straight-skeleton roof on the
+eave -> normalize -> order -> labels. Pure function of the plan and the
+parameters; the wall height is drawn from ``default_rng([seed, plan_id])``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+from shapely.geometry import Polygon
+
+from .errors import GeometryError
+from .format import SEMANTIC_EXTERIOR, SEMANTIC_ROOF, SEMANTIC_ROOM, House
+from .order import ORDERS, apply_order
+from .polygons import mask_outline
+from .roof import ROOF_STYLES, eave_polygon, roof_wireframe, skeleton_roof
+from .rplan import Plan
+
+__all__ = ["BuildParams", "plan_center", "prism", "build_house"]
+
+#: RPLAN pixels per normalized unit: x = (col - cx) / 128.
+SCALE = 128.0
+
+
+@dataclass(frozen=True)
+class BuildParams:
+    """Everything that decides a built house (recorded in the manifest)."""
+
+    seed: int = 0
+    wall_height: float | None = None  # fixed wall height in px; None: drawn per house from the range
+    wall_height_range: tuple[float, float] = (28.0, 32.0)  # as published (56/256 ... 63/256)
+    overhang: float = 8.0  # eave offset in px, as published
+    roof: str = "hip"  # hip | gable | mansard
+    roof_max_height: float | None = None  # px above the eave, for gable and mansard
+    order: str = "semantic"  # semantic | zyx
+    max_segments: int = 400  # keep houses with fewer segments, as published
+    min_room_pixels: int = 16  # smaller rooms are dropped and recorded
+
+    def __post_init__(self) -> None:
+        if self.roof not in ROOF_STYLES:
+            raise ValueError(f"unknown roof style {self.roof!r} (known: {', '.join(ROOF_STYLES)})")
+        if self.order not in ORDERS:
+            raise ValueError(f"unknown order {self.order!r} (known: {', '.join(ORDERS)})")
+
+    def to_dict(self) -> dict:
+        d = dataclasses.asdict(self)
+        d["wall_height_range"] = list(self.wall_height_range)
+        return d
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "BuildParams":
+        d = dict(d)
+        d["wall_height_range"] = tuple(d.get("wall_height_range", (28.0, 32.0)))
+        return cls(**{k: v for k, v in d.items() if k in {f.name for f in dataclasses.fields(cls)}})
+
+
+def plan_center(boundary: np.ndarray) -> tuple[float, float]:
+    """``(cy, cx)``: the centre of the bounding box of the boundary channel's
+    non-zero pixels (pixel indices, min and max inclusive)."""
+    rows, cols = np.flatnonzero(boundary.any(1)), np.flatnonzero(boundary.any(0))
+    if not len(rows):
+        raise GeometryError("the boundary channel is empty")
+    return (rows[0] + rows[-1]) / 2.0, (cols[0] + cols[-1]) / 2.0
+
+
+def prism(outline_xy: np.ndarray, h: float, base: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """An outline extruded between ``z = -h/2`` and ``z = +h/2``.
+
+    Parameters
+    ----------
+    outline_xy : (K, 2) float
+    h : float
+    base : int
+        Added to every vertex index.
+
+    Returns
+    -------
+    vertices : (2K, 3) float64
+        Floor ring, then ceiling ring.
+    lines : (3K, 2) int64
+        Floor ring, ceiling ring, one vertical per corner.
+    """
+    k = len(outline_xy)
+    floor = np.column_stack([outline_xy, np.full(k, -h / 2)])
+    ceil = np.column_stack([outline_xy, np.full(k, h / 2)])
+    i = np.arange(k)
+    ring = np.column_stack([i, (i + 1) % k])
+    lines = np.vstack([ring, ring + k, np.column_stack([i, i + k])]) + base
+    return np.vstack([floor, ceil]), lines
+
+
+def _valid_outline(xy: np.ndarray) -> bool:
+    if len(xy) < 4:
+        return False
+    poly = Polygon(xy)
+    return poly.is_valid and poly.area > 0
+
+
+def _room_outline(mask: np.ndarray, offset: tuple[int, int]):
+    out = mask_outline(mask, offset)
+    xy = out.vertices[:, ::-1]
+    if not _valid_outline(xy):
+        # a one-pixel pinch or spur makes the ring touch itself: open it away
+        opened = ndimage.binary_opening(mask, np.ones((3, 3), bool))
+        if not opened.any():
+            return None, out
+        out = mask_outline(opened, offset)
+        xy = out.vertices[:, ::-1]
+        if not _valid_outline(xy):
+            return None, out
+    return xy, out
+
+
+def build_house(plan: Plan, params: BuildParams = BuildParams()) -> tuple[House, list[str]]:
+    """The wireframe of one plan.
+
+    Parameters
+    ----------
+    plan : Plan
+        A plan that passed :func:`housewire_data.rplan.read_plan`.
+    params : BuildParams
+
+    Returns
+    -------
+    house : House
+        In ``params.order``, normalized to [-1, 1].
+    notes : list of str
+        Repairs made (rooms in pieces, holes filled, tiny rooms dropped).
+
+    Raises
+    ------
+    GeometryError
+        The plan cannot become a house (no rooms, CGAL failure, too many segments...).
+    """
+    notes: list[str] = []
+    cy, cx = plan_center(plan.boundary)
+    rows, cols = np.flatnonzero(plan.boundary.any(1)), np.flatnonzero(plan.boundary.any(0))
+    ext = mask_outline(plan.boundary[rows[0] : rows[-1] + 1, cols[0] : cols[-1] + 1] > 0, (rows[0], cols[0]))
+    ext_xy = ext.vertices[:, ::-1]
+    if not _valid_outline(ext_xy):
+        raise GeometryError("the exterior outline is not a valid polygon")
+    if ext.pieces > 1:
+        notes.append(f"exterior wall in {ext.pieces} pieces, kept the largest")
+
+    rooms: list[tuple[np.ndarray, int]] = []
+    boxes = ndimage.find_objects(plan.instance)
+    for k, box in enumerate(boxes, 1):
+        if box is None:
+            continue
+        mask = plan.instance[box] == k
+        size = int(mask.sum())
+        if size < params.min_room_pixels:
+            notes.append(f"room {k} dropped: {size} pixels (< {params.min_room_pixels})")
+            continue
+        xy, out = _room_outline(mask, (box[0].start, box[1].start))
+        if xy is None:
+            notes.append(f"room {k} dropped: no valid outline")
+            continue
+        if out.pieces > 1:
+            notes.append(f"room {k} in {out.pieces} pieces, kept the largest")
+        if out.holes_filled:
+            notes.append(f"room {k}: {out.holes_filled} hole pixels filled")
+        cat = int(plan.category[box][mask][0])
+        rooms.append((xy, cat))
+    if not rooms:
+        raise GeometryError("no rooms")
+
+    if params.wall_height is not None:
+        h = float(params.wall_height)
+    else:
+        lo, hi = params.wall_height_range
+        h = float(np.random.default_rng([params.seed, max(plan.plan_id, 0)]).uniform(lo, hi))
+
+    parts_v, parts_l, sem, comp, room_type = [], [], [], [], []
+    base = 0
+    for c, (xy, rt, s) in enumerate([(ext_xy, -1, SEMANTIC_EXTERIOR)] + [(xy, cat, SEMANTIC_ROOM) for xy, cat in rooms]):
+        v, l = prism(xy, h, base)
+        parts_v.append(v)
+        parts_l.append(l)
+        sem.append(np.full(len(l), s))
+        comp.append(np.full(len(l), c))
+        room_type.append(rt)
+        base += len(v)
+
+    eave = eave_polygon(ext_xy, params.overhang)
+    rv, faces = skeleton_roof(eave, params.roof, params.roof_max_height)
+    rv, rl = roof_wireframe(rv, faces)
+    rv[:, 2] += h / 2
+    parts_v.append(rv)
+    parts_l.append(rl + base)
+    sem.append(np.full(len(rl), SEMANTIC_ROOF))
+    comp.append(np.full(len(rl), len(room_type)))
+    room_type.append(-1)
+
+    v = np.vstack(parts_v)
+    v = np.column_stack([(v[:, 0] - cx) / SCALE, (v[:, 1] - cy) / SCALE, v[:, 2] / SCALE])
+    if np.abs(v).max() > 1.0:
+        raise GeometryError(f"the house does not fit in [-1, 1] (max |coordinate| {np.abs(v).max():.3f})")
+    house = House.make(v, np.vstack(parts_l), np.concatenate(sem), np.concatenate(comp), room_type, plan.plan_id)
+    return apply_order(house, params.order), notes

@@ -1,0 +1,178 @@
+"""``hwire build-dataset``: a folder of RPLAN plans to a format v1 dataset.
+
+Plans are processed in fixed chunks by a process pool. Each finished chunk is
+written atomically under ``OUT/.partial/`` (its houses as a shard, its dropped
+plans and repairs as JSON), so a killed run, started again with the same
+parameters, skips the finished chunks and ends with the same bytes as an
+uninterrupted run. The final dataset is assembled in plan order, split 9:1,
+and written shards first, manifest last; ``.partial`` is then removed.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import __version__
+from .build import BuildParams, build_house
+from .errors import FormatError, HousewireError
+from .format import (
+    DroppedInput,
+    HouseSet,
+    Manifest,
+    atomic_write_bytes,
+    read_shard,
+    write_dataset,
+    write_shard,
+)
+from .plan_check import plan_files
+from .rplan import read_plan
+from .split import split_by_hash, split_by_order
+
+__all__ = ["DatasetOptions", "build_one", "build_dataset"]
+
+
+@dataclass(frozen=True)
+class DatasetOptions:
+    """How plans become a dataset, beyond the per-house parameters."""
+
+    split_by_order: bool = False  # the authors' "first 90 % by id" instead of the seeded hash
+    test_fraction: float = 0.1
+    chunk_size: int = 256  # plans per resumable chunk
+    shard_size: int = 10_000  # houses per output shard
+
+
+def build_one(path: Path, params: BuildParams) -> tuple[Any, str | None, list[str]]:
+    """One plan file: ``(house or None, reason dropped or None, repair notes)``. Never raises
+    on bad input: an unreadable or degenerate plan is a reason."""
+    try:
+        plan = read_plan(path)
+        house, notes = build_house(plan, params)
+    except HousewireError as e:
+        return None, str(e).removeprefix(f"{path}: "), []
+    except Exception as e:  # a library failing on odd geometry must not stop a batch
+        return None, f"unexpected {type(e).__name__}: {e}", []
+    notes = list(plan.warnings) + notes
+    if len(house.lines) >= params.max_segments:
+        return None, f"{len(house.lines)} segments (keeping houses with fewer than {params.max_segments})", notes
+    return house, None, notes
+
+
+def _chunk_job(args: tuple[list[str], dict, str, str]) -> int:
+    files, params_d, shard_path, log_path = args
+    params = BuildParams.from_dict(params_d)
+    houses, log = [], {"dropped": [], "warnings": []}
+    for f in files:
+        house, reason, notes = build_one(Path(f), params)
+        if reason is not None:
+            log["dropped"].append({"input": f, "reason": reason})
+        else:
+            houses.append(house)
+        if notes:
+            log["warnings"].append({"input": f, "reason": "; ".join(notes)})
+    write_shard(shard_path, HouseSet.from_houses(houses, params.order))
+    # the log is the chunk's completion mark: written last
+    atomic_write_bytes(log_path, json.dumps(log).encode())
+    return len(files)
+
+
+def _fingerprint(files: list[Path], params: BuildParams, options: DatasetOptions) -> str:
+    h = hashlib.sha256()
+    h.update(json.dumps([params.to_dict(), options.chunk_size, __version__], sort_keys=True).encode())
+    for f in files:
+        st = f.stat()
+        h.update(f"{f.name}:{st.st_size}:{st.st_mtime_ns}\n".encode())
+    return h.hexdigest()
+
+
+def build_dataset(
+    plans: str | Path,
+    out: str | Path = "dataset",
+    params: BuildParams = BuildParams(),
+    options: DatasetOptions = DatasetOptions(),
+    workers: int | None = None,
+    progress: bool = True,
+) -> Manifest:
+    """Build a dataset from a folder of RPLAN PNGs (see the module docstring).
+
+    Parameters
+    ----------
+    plans : path
+        A folder of ``<id>.png`` plans.
+    out : path
+        The dataset directory to write.
+    workers : int, optional
+        Processes (default: all cores); 1 runs in this process.
+
+    Returns
+    -------
+    Manifest
+    """
+    from tqdm import tqdm
+
+    plans, out = Path(plans), Path(out)
+    if not plans.is_dir():
+        raise FormatError(f"{plans}: not a folder of RPLAN plans")
+    files = plan_files(plans)
+    if not files:
+        raise FormatError(f"{plans}: no .png plans")
+    out.mkdir(parents=True, exist_ok=True)
+    partial = out / ".partial"
+    stamp = _fingerprint(files, params, options)
+    mark = partial / "fingerprint"
+    if partial.exists() and not (mark.exists() and mark.read_text().strip() == stamp):
+        shutil.rmtree(partial)  # another input or other parameters: the chunks are not ours
+    partial.mkdir(exist_ok=True)
+    atomic_write_bytes(partial / "fingerprint", stamp.encode())
+
+    cs = options.chunk_size
+    chunks = [files[i : i + cs] for i in range(0, len(files), cs)]
+    jobs = []
+    for k, chunk in enumerate(chunks):
+        shard, log = partial / f"chunk-{k:05d}.npz", partial / f"chunk-{k:05d}.json"
+        if not log.exists():
+            jobs.append(([str(f) for f in chunk], params.to_dict(), str(shard), str(log)))
+    done = len(files) - sum(len(j[0]) for j in jobs)
+    workers = workers or os.cpu_count() or 1
+    with tqdm(total=len(files), initial=done, desc="build-dataset", unit="plan", disable=not progress) as bar:
+        if workers == 1 or len(jobs) <= 1:
+            for j in jobs:
+                bar.update(_chunk_job(j))
+        else:
+            import multiprocessing as mp
+
+            with mp.get_context("spawn").Pool(min(workers, len(jobs))) as pool:
+                for n in pool.imap_unordered(_chunk_job, jobs):
+                    bar.update(n)
+
+    sets, dropped, warnings = [], [], []
+    for k in range(len(chunks)):
+        sets.append(read_shard(partial / f"chunk-{k:05d}.npz"))
+        log = json.loads((partial / f"chunk-{k:05d}.json").read_text())
+        dropped += [DroppedInput.from_dict(d) for d in log["dropped"]]
+        warnings += [DroppedInput.from_dict(d) for d in log["warnings"]]
+    houses = HouseSet.concat(sets)
+    ids = houses.source
+    is_test = split_by_order(ids, options.test_fraction) if options.split_by_order else split_by_hash(ids, params.seed, options.test_fraction)
+    splits = {"train": houses.select(np.flatnonzero(~is_test)), "test": houses.select(np.flatnonzero(is_test))}
+    parameters = {
+        **params.to_dict(),
+        "split": "by-order" if options.split_by_order else "hash",
+        "test_fraction": options.test_fraction,
+        "plans": str(plans),
+        "inputs": len(files),
+    }
+    manifest = write_dataset(out, splits, parameters=parameters, dropped=dropped, warnings=warnings, shard_size=options.shard_size)
+    keep = {s.file for s in manifest.shards}
+    for stale in out.glob("*-[0-9][0-9][0-9][0-9][0-9].npz"):
+        if stale.name not in keep:  # shards of an earlier, larger build
+            stale.unlink()
+    shutil.rmtree(partial)
+    return manifest
