@@ -170,7 +170,7 @@ def render_plan_cmd(path: Path, grid: int | None, out: Path) -> None:
 @click.option("--max-segments", type=click.IntRange(min=1), default=400, show_default=True,
               help="Keep houses with fewer segments.")
 @click.option("--split-by-order", is_flag=True, help="The authors' split: the first 90 % of plans by id train.")
-@click.option("--chunk-size", type=click.IntRange(min=1), default=256, show_default=True,
+@click.option("--chunk-size", type=click.IntRange(min=1), default=64, show_default=True,
               help="Plans per resumable chunk.")
 def build_dataset_cmd(plans: Path, out: Path, workers, seed, wall_height, roof, roof_max_height, overhang, order,
                       max_segments, split_by_order, chunk_size) -> None:
@@ -187,6 +187,28 @@ def build_dataset_cmd(plans: Path, out: Path, workers, seed, wall_height, roof, 
                       workers=workers)
     counts = ", ".join(f"{k} {v}" for k, v in m.counts.items())
     click.echo(f"wrote {out}: {counts}; {len(m.dropped)} plans dropped, {len(m.warnings)} repaired (see manifest.json)")
+
+
+@main.command("augment")
+@click.argument("dataset", type=click.Path(path_type=Path))
+@click.option("-o", "--out", type=click.Path(path_type=Path), required=True)
+@click.option("--copies", "-k", type=click.IntRange(min=1), default=4, show_default=True,
+              help="Augmented copies per house (the original is kept too).")
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--split", default="train", show_default=True, help="Splits to augment ('all' for every split); others are copied.")
+def augment_cmd(dataset: Path, out: Path, copies: int, seed: int, split: str) -> None:
+    """Write DATASET with K rotated, mirrored, scaled and shifted copies of each house."""
+    from housewire_data.augment import augment_set
+    from housewire_data.format import read_dataset, read_manifest, write_dataset
+
+    m = read_manifest(dataset)
+    splits = {}
+    for name in m.splits:
+        houses = read_dataset(dataset, split=name)
+        splits[name] = augment_set(houses, copies, seed=seed) if split in ("all", name) else houses
+    params = {**m.parameters, "augment": {"copies": copies, "seed": seed, "split": split, "from": str(dataset)}}
+    new = write_dataset(out, splits, parameters=params, dropped=m.dropped, warnings=m.warnings)
+    click.echo(f"wrote {out}: " + ", ".join(f"{k} {v}" for k, v in new.counts.items()))
 
 
 if __name__ == "__main__":  # pragma: no cover

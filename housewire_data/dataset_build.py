@@ -45,7 +45,7 @@ class DatasetOptions:
 
     split_by_order: bool = False  # the authors' "first 90 % by id" instead of the seeded hash
     test_fraction: float = 0.1
-    chunk_size: int = 256  # plans per resumable chunk
+    chunk_size: int = 64  # plans per resumable chunk
     shard_size: int = 10_000  # houses per output shard
 
 
@@ -148,7 +148,7 @@ def build_dataset(
         else:
             import multiprocessing as mp
 
-            with mp.get_context("spawn").Pool(min(workers, len(jobs))) as pool:
+            with mp.get_context().Pool(min(workers, len(jobs))) as pool:
                 for n in pool.imap_unordered(_chunk_job, jobs):
                     bar.update(n)
 

@@ -11,6 +11,7 @@ edges.
 
 from __future__ import annotations
 
+from bisect import bisect_left
 from dataclasses import dataclass
 
 import numpy as np
@@ -42,97 +43,107 @@ class Outline:
     holes_filled: int
 
 
-def _normal(d: tuple[int, int]) -> tuple[int, int]:
-    # inward normal of an edge walked with the inside on the right
-    return (d[1], -d[0])
-
-
 def trace_outline(mask: np.ndarray) -> np.ndarray:
-    """Corners of the outer boundary of a 4-connected mask, in pixel-index convention.
+    """Corners of the outer boundary of a mask's first piece (in raster order),
+    in pixel-index convention.
 
     Parameters
     ----------
     mask : (H, W) bool
-        One 4-connected region without holes.
 
     Returns
     -------
     (K, 2) float64
-        ``(row, col)`` of each corner.
+        ``(row, col)`` of each corner, walked with the inside on the right.
     """
-    m = np.pad(mask.astype(bool), 1)
-    a, b, c, d = m[:-1, :-1], m[:-1, 1:], m[1:, :-1], m[1:, 1:]
-    s = a.astype(np.int8) + b + c + d
-    corner = (s == 1) | (s == 3) | ((s == 2) & (a == d))
-    ys, xs = np.nonzero(corner)
-    rows: dict[int, np.ndarray] = {}
-    cols: dict[int, np.ndarray] = {}
-    order = np.lexsort((xs, ys))
-    ys, xs = ys[order], xs[order]
-    for y in np.unique(ys):
-        rows[int(y)] = xs[ys == y]
-    for x in np.unique(xs):
-        cols[int(x)] = np.sort(ys[xs == x])
+    m = np.pad(mask.astype(np.uint8), 1)
+    # the 2 x 2 window at each lattice point as 4 bits: a (up-left) 1, b (up-right) 2, c 4, d 8
+    code = m[:-1, :-1] + 2 * m[:-1, 1:] + 4 * m[1:, :-1] + 8 * m[1:, 1:]
+    corner = _IS_CORNER[code]
+    ys, xs = np.nonzero(corner)  # raster order
+    codes = code[ys, xs].tolist()
+    ys_l, xs_l = ys.tolist(), xs.tolist()
+    conf = {(y, x): c for y, x, c in zip(ys_l, xs_l, codes)}
+    rows: dict[int, list[int]] = {}
+    cols: dict[int, list[int]] = {}
+    for y, x in zip(ys_l, xs_l):
+        rows.setdefault(y, []).append(x)  # already sorted by x within a row
+        cols.setdefault(x, []).append(y)  # rows come in order, so sorted too
 
-    def outgoing(y: int, x: int, incoming: tuple[int, int] | None) -> tuple[int, int]:
-        A, B, C, D = a[y, x], b[y, x], c[y, x], d[y, x]
-        options = []
-        if D and not B:
-            options.append(_E)
-        if C and not D:
-            options.append(_S)
-        if A and not C:
-            options.append(_W)
-        if B and not A:
-            options.append(_N)
-        if len(options) == 1 or incoming is None:
-            return options[0]
-        # a diagonal touch: turn right, keeping the two pixels apart (4-connectivity)
-        right = (incoming[1], -incoming[0])
-        return right if right in options else options[0]
-
-    # start at the first corner in raster order: its only way out is east
-    y0, x0 = int(ys[0]), int(xs[0])
-    y, x, inc = y0, x0, None
+    y0, x0 = ys_l[0], xs_l[0]
+    y, x = y0, x0
+    inc = None
     pts: list[tuple[int, int, tuple[int, int], tuple[int, int]]] = []
     first_out = None
-    for _ in range(4 * len(ys) + 4):
-        out = outgoing(y, x, inc)
-        if inc is not None:
-            pts.append((y, x, inc, out))
-        else:
+    for _ in range(len(ys_l) + 1):
+        options = _OUT[conf[(y, x)]]
+        if len(options) == 1 or inc is None:
+            out = options[0]
+        else:  # a diagonal touch: turn right, keeping the two pixels apart (4-connectivity)
+            right = (inc[1], -inc[0])
+            out = right if right in options else options[0]
+        if inc is None:
             first_out = out
-        if out in (_E, _W):
+        else:
+            pts.append((y, x, inc, out))
+        if out[0] == 0:
             line = rows[y]
-            k = np.searchsorted(line, x)
-            nx = int(line[k + 1]) if out == _E else int(line[k - 1])
-            y, x = y, nx
+            k = bisect_left(line, x)
+            x = line[k + 1] if out[1] > 0 else line[k - 1]
         else:
             line = cols[x]
-            k = np.searchsorted(line, y)
-            ny = int(line[k + 1]) if out == _S else int(line[k - 1])
-            y, x = ny, x
+            k = bisect_left(line, y)
+            y = line[k + 1] if out[0] > 0 else line[k - 1]
         inc = out
         if (y, x) == (y0, x0):
-            pts.append((y, x, inc, first_out))
+            pts.insert(0, (y, x, inc, first_out))
             break
     else:  # pragma: no cover - a closed lattice boundary always returns
         raise RuntimeError("outline tracing did not close")
-    # rotate so the start corner comes first
-    pts = pts[-1:] + pts[:-1]
-    out = np.empty((len(pts), 2), dtype=np.float64)
+    res = np.empty((len(pts), 2), dtype=np.float64)
     for i, (y, x, inc, o) in enumerate(pts):
-        n1, n2 = _normal(inc), _normal(o)
-        # lattice point (y, x) is the top-left corner of pixel (y, x)
-        out[i] = (y + 0.5 * (n1[0] + n2[0]) - 0.5, x + 0.5 * (n1[1] + n2[1]) - 0.5)
-    return out
+        # lattice point (y, x) is the top-left corner of pixel (y, x); move it by half
+        # the inward normals of its two edges, then by -0.5 to pixel indices
+        res[i, 0] = y + 0.5 * (inc[1] + o[1]) - 0.5
+        res[i, 1] = x - 0.5 * (inc[0] + o[0]) - 0.5
+    return res
+
+
+def _tables():
+    is_corner = np.zeros(16, dtype=bool)
+    outs = []
+    for code in range(16):
+        A, B, C, D = code & 1, code & 2, code & 4, code & 8
+        s = sum(bool(v) for v in (A, B, C, D))
+        is_corner[code] = s in (1, 3) or (s == 2 and bool(A) == bool(D))
+        o = []
+        if D and not B:
+            o.append(_E)
+        if C and not D:
+            o.append(_S)
+        if A and not C:
+            o.append(_W)
+        if B and not A:
+            o.append(_N)
+        outs.append(tuple(o))
+    return is_corner, outs
+
+
+_IS_CORNER, _OUT = _tables()
 
 
 def _area_perimeter(v: np.ndarray) -> tuple[float, float]:
     x, y = v[:, 1], v[:, 0]
-    area = 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
-    perim = float(np.abs(np.diff(np.vstack([v, v[:1]]), axis=0)).sum())
+    xn, yn = np.concatenate([x[1:], x[:1]]), np.concatenate([y[1:], y[:1]])
+    area = 0.5 * abs(float(np.dot(x, yn) - np.dot(y, xn)))
+    perim = float(np.abs(xn - x).sum() + np.abs(yn - y).sum())
     return area, perim
+
+
+def _enclosed(verts: np.ndarray) -> int:
+    # pixels enclosed by a rectilinear pixel-index outline: area + perimeter / 2 + 1 (Pick)
+    area, perim = _area_perimeter(verts)
+    return int(round(area + perim / 2 + 1))
 
 
 def mask_outline(mask: np.ndarray, offset: tuple[int, int] = (0, 0)) -> Outline:
@@ -145,18 +156,19 @@ def mask_outline(mask: np.ndarray, offset: tuple[int, int] = (0, 0)) -> Outline:
     offset : (row, col)
         Added to the result (for masks cropped out of a larger image).
     """
-    lab, n = ndimage.label(mask)
-    if n == 0:
+    mask = mask.astype(bool, copy=False)
+    total = int(mask.sum())
+    if total == 0:
         raise ValueError("empty mask")
-    if n > 1:
+    verts = trace_outline(mask)  # the piece of the first pixel in raster order
+    enclosed = _enclosed(verts)
+    pieces = 1
+    if total > enclosed:  # pixels outside the traced outline: the mask is in pieces
+        lab, pieces = ndimage.label(mask)
         sizes = np.bincount(lab.ravel())
         sizes[0] = 0
         piece = lab == int(np.argmax(sizes))
-    else:
-        piece = mask.astype(bool)
-    verts = trace_outline(piece)
-    # pixels enclosed by a rectilinear pixel-index outline: area + perimeter / 2 + 1 (Pick)
-    area, perim = _area_perimeter(verts)
-    holes = int(round(area + perim / 2 + 1)) - int(piece.sum())
+        verts = trace_outline(piece)
+        enclosed, total = _enclosed(verts), int(piece.sum())
     verts += np.asarray(offset, dtype=np.float64)
-    return Outline(vertices=verts, pieces=int(n), holes_filled=holes)
+    return Outline(vertices=verts, pieces=int(pieces), holes_filled=enclosed - total)

@@ -56,18 +56,22 @@ def _draw(ax, house: House, title: str | None) -> dict:
     from mpl_toolkits.mplot3d.art3d import Line3DCollection
 
     colors, legend = segment_colors(house)
-    segs = house.vertices[house.lines]
+    # rows grow downwards in the plan: flip y so the picture reads like the plan
+    # (flipping the axis instead would mirror the 3D frame and read as a view from below)
+    flip = np.array([1.0, -1.0, 1.0])
+    segs = house.vertices[house.lines] * flip
     ax.add_collection3d(Line3DCollection(segs, colors=colors, linewidths=0.9))
-    v = house.vertices if len(house.vertices) else np.zeros((1, 3))
+    v = house.vertices * flip if len(house.vertices) else np.zeros((1, 3))
     lo, hi = v.min(axis=0), v.max(axis=0)
+    pad = 0.02 * float(np.max(hi - lo))  # lines exactly on a limit can be culled
+    lo, hi = lo - pad, hi + pad
     ext = np.maximum(hi - lo, 1e-3)
     ax.set_xlim(lo[0], hi[0])
     ax.set_ylim(lo[1], hi[1])
     ax.set_zlim(lo[2], hi[2])
     ax.set_box_aspect(tuple(ext), zoom=1.0)  # true proportions, filling the panel
-    ax.view_init(elev=22, azim=-60)
-    ax.set_proj_type("persp", focal_length=1.2)
-    ax.invert_yaxis()  # rows grow downwards in the plan
+    ax.view_init(elev=35, azim=-50)
+    ax.set_proj_type("persp", focal_length=2.0)
     ax.set_axis_off()
     if title:
         ax.set_title(title, fontsize=8)

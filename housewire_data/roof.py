@@ -148,7 +148,7 @@ def roof_wireframe(vertices: np.ndarray, faces: list[list[int]], tol: float = 1e
             continue
         pts = verts[f]
         # Newell's method, robust for non-convex faces
-        p, q = pts, np.roll(pts, -1, axis=0)
+        p, q = pts, np.concatenate([pts[1:], pts[:1]])
         normal = np.array([
             np.sum((p[:, 1] - q[:, 1]) * (p[:, 2] + q[:, 2])),
             np.sum((p[:, 2] - q[:, 2]) * (p[:, 0] + q[:, 0])),

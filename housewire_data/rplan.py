@@ -120,15 +120,12 @@ def check_plan(rgba: np.ndarray) -> tuple[list[str], list[str]]:
     warnings: list[str] = []
     # contiguous channels: every test below reads them whole
     boundary, category, instance, inside = np.moveaxis(rgba, -1, 0).copy()
-    bad = _bad_values(boundary, (0, BOUNDARY_EXTERIOR_WALL, BOUNDARY_FRONT_DOOR))
-    if bad:
-        errors.append(f"boundary channel has values {bad[:8]}, expected 0, 127 or 255")
-    bad = _bad_values(category, range(0, 18))
-    if bad:
-        errors.append(f"category channel has unknown values {bad[:8]} (codes are 0-17)")
-    bad = _bad_values(inside, (0, INSIDE))
-    if bad:
-        errors.append(f"inside channel has values {bad[:8]}, expected 0 or 255")
+    if not np.all((boundary == 0) | (boundary == BOUNDARY_EXTERIOR_WALL) | (boundary == BOUNDARY_FRONT_DOOR)):
+        errors.append(f"boundary channel has values {_bad_values(boundary, (0, 127, 255))[:8]}, expected 0, 127 or 255")
+    if category.max() > INTERIOR_DOOR:
+        errors.append(f"category channel has unknown values {_bad_values(category, range(0, 18))[:8]} (codes are 0-17)")
+    if not np.all((inside == 0) | (inside == INSIDE)):
+        errors.append(f"inside channel has values {_bad_values(inside, (0, INSIDE))[:8]}, expected 0 or 255")
     if errors:
         return errors, warnings
     if not boundary.any():
@@ -143,8 +140,8 @@ def check_plan(rgba: np.ndarray) -> tuple[list[str], list[str]]:
     if n == 0:
         errors.append("no rooms: the instance channel is empty")
         return errors, warnings
-    ids = _present(instance)
-    ids = ids[ids > 0]
+    sizes = np.bincount(instance.ravel(), minlength=n + 1)
+    ids = np.flatnonzero(sizes[1:]) + 1
     if len(ids) != n:
         missing = sorted(set(range(1, n + 1)) - set(ids.tolist()))
         errors.append(f"instance ids must run 1..{n}; missing {missing[:8]}")
@@ -163,8 +160,7 @@ def check_plan(rgba: np.ndarray) -> tuple[list[str], list[str]]:
     stray = (inside > 0) & ~room & ~np.isin(category, (INTERIOR_WALL, INTERIOR_DOOR))
     if stray.any():
         warnings.append(f"{int(stray.sum())} stray inside pixels with instance 0")
-    sizes = np.bincount(instance.ravel(), minlength=n + 1)[1:]
-    tiny = np.flatnonzero(sizes < TINY_ROOM_PIXELS) + 1
+    tiny = np.flatnonzero(sizes[1:] < TINY_ROOM_PIXELS) + 1
     if len(tiny):
         warnings.append(f"tiny rooms {tiny.tolist()} (under {TINY_ROOM_PIXELS} pixels)")
     doors, nd = ndimage.label(category == INTERIOR_DOOR)

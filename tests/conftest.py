@@ -21,3 +21,13 @@ def official_dir() -> Path:
 @pytest.fixture(scope="session")
 def official_files(official_dir: Path) -> list[Path]:
     return sorted(official_dir.glob("*.npz"))
+
+
+@pytest.fixture(scope="session")
+def plans_dir(tmp_path_factory) -> Path:
+    """150 synthetic plans, written once per test session."""
+    from housewire_data.synth import synth_plans
+
+    out = tmp_path_factory.mktemp("plans")
+    synth_plans(150, out, seed=3, progress=False)
+    return out
