@@ -211,5 +211,86 @@ def augment_cmd(dataset: Path, out: Path, copies: int, seed: int, split: str) ->
     click.echo(f"wrote {out}: " + ", ".join(f"{k} {v}" for k, v in new.counts.items()))
 
 
+@main.command("bench")
+@click.argument("samples", type=click.Path(path_type=Path))
+@click.option("--reference", "-r", type=click.Path(path_type=Path), default=None,
+              help="Dataset or published-layout folder (default: the dataset SAMPLES' manifest names, else ./dataset).")
+@click.option("--split", default="test", show_default=True, help="Split of the reference dataset.")
+@click.option("--points", type=click.IntRange(min=1), default=4096, show_default=True)
+@click.option("--sampling", type=click.Choice(["random", "stratified"]), default="random", show_default=True)
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--normalize", type=click.Choice(["bbox", "none"]), default="bbox", show_default=True)
+@click.option("--metrics", default="cd,emd,cvp,kld", show_default=True, help="Comma-separated subset of cd,emd,cvp,kld.")
+@click.option("--workers", type=click.IntRange(min=1), default=None, help="Processes (default: all cores).")
+@click.option("--device", type=click.Choice(["cpu", "cuda"]), default="cpu", show_default=True,
+              help="cuda: CD by batched brute force in torch on the GPU.")
+@click.option("--json", "json_out", type=click.Path(path_type=Path), default=None)
+@click.option("--markdown", "md_out", type=click.Path(path_type=Path), default=None)
+@click.option("--cache", type=click.Path(path_type=Path), default=None, help="Folder caching exact pair distances.")
+@click.option("--novelty", "novelty_train", type=click.Path(path_type=Path), default=None,
+              help="Training data: each sample's CD to its nearest training house, a histogram and pictures.")
+@click.option("--novelty-dir", type=click.Path(path_type=Path), default=Path("novelty"), show_default=True)
+@click.option("--novelty-show", type=click.IntRange(min=0), default=4, show_default=True,
+              help="Samples drawn beside their 3 nearest training houses.")
+def bench_cmd(samples, reference, split, points, sampling, seed, normalize, metrics, workers, device, json_out, md_out,
+              cache, novelty_train, novelty_dir, novelty_show):
+    """Score generated houses: COV, MMD, 1-NN on exact CD and EMD, 2L/3L-CVP, component KLD."""
+    from housewire_bench.evaluate import METRICS, BenchConfig, evaluate
+    from housewire_bench.inputs import default_reference, load_wireframes
+    import numpy as np
+
+    from housewire_bench.report import print_table, write_json, write_markdown
+
+    wanted = tuple(m.strip() for m in metrics.split(",") if m.strip())
+    unknown = sorted(set(wanted) - set(METRICS))
+    if unknown:
+        raise click.BadParameter(f"unknown metrics {unknown} (known: {', '.join(METRICS)})", param_hint="--metrics")
+    reference = reference or default_reference(samples)
+    gen = load_wireframes(samples)
+    ref = load_wireframes(reference, split=split)
+    if not len(gen):
+        raise click.ClickException(f"{samples}: no valid samples ({len(gen.invalid)} invalid)")
+    if not len(ref):
+        raise click.ClickException(f"{reference}: no reference houses in split {split!r}")
+    config = BenchConfig(points=points, sampling=sampling, seed=seed, normalize=normalize, metrics=wanted,
+                         workers=workers, device=device, cache=str(cache) if cache else None)
+    result, info = evaluate(gen.houses, ref.houses, config)
+    cfg = {**config.to_dict(), "samples": str(samples), "reference": str(reference), "split": split,
+           "n_samples": len(gen), "n_reference": len(ref), "versions": _versions()}
+    notes = [f"{len(gen)} samples scored against {len(ref)} reference houses ({reference}, split {split})."]
+    if gen.invalid:
+        notes.append(f"{len(gen.invalid)} invalid samples left out (listed in --json); first: "
+                     f"{gen.invalid[0]['file']}: {gen.invalid[0]['reason']}")
+    for m, i in info.items():
+        notes.append(f"exact {m.upper()}: {i['pairs_computed']} of {i['pairs_total']} pairs computed (the rest pruned or cached)")
+    nov = None
+    if novelty_train is not None:
+        from housewire_bench.novelty import novelty, novelty_figures
+
+        train = load_wireframes(novelty_train, split="train")
+        nov = novelty(gen.houses, train.houses, config)
+        figs = novelty_figures(nov, gen.houses, train.houses, novelty_dir, novelty_show)
+        nov["samples"] = gen.names
+        notes.append(f"novelty: median CD to the nearest of {len(train)} training houses "
+                     f"{np.median(nov['cd_x1e3']):.3f} x 10^3; wrote {', '.join(map(str, figs))}")
+    print_table(result, "hwire bench", notes)
+    if json_out:
+        write_json(json_out, result, cfg, gen.invalid + [dict(x, reference=True) for x in ref.invalid], info, nov)
+    if md_out:
+        write_markdown(md_out, result, cfg)
+
+
+def _versions() -> dict:
+    import importlib.metadata as md
+
+    out = {}
+    for pkg in ("housewire", "numpy", "scipy", "pot"):
+        try:
+            out[pkg] = md.version(pkg)
+        except md.PackageNotFoundError:
+            out[pkg] = None
+    return out
+
+
 if __name__ == "__main__":  # pragma: no cover
     main()

@@ -83,6 +83,7 @@ def render_houses(
     out: str | Path,
     size: tuple[int, int] = (800, 800),
     titles: Sequence[str] | None = None,
+    columns: int | None = None,
 ) -> Path:
     """Render one house, or a contact sheet of several, to a PNG.
 
@@ -96,6 +97,8 @@ def render_houses(
         Pixels of the image.
     titles : sequence of str, optional
         One caption per house.
+    columns : int, optional
+        Houses per row (default: a square grid).
     """
     import io
 
@@ -106,7 +109,7 @@ def render_houses(
     from matplotlib.lines import Line2D
 
     n = len(houses)
-    cols = int(np.ceil(np.sqrt(n)))
+    cols = columns or int(np.ceil(np.sqrt(n)))
     rows = int(np.ceil(n / cols))
     dpi = 100
     fig = plt.figure(figsize=(size[0] / dpi, size[1] / dpi), dpi=dpi)

@@ -1,0 +1,117 @@
+"""hwire bench's exact, pruned metrics against the field's brute force, in one process.
+
+    .venv/bin/python benchmarks/metrics.py [--n 128] [--points 2048] [--full] [--emd-n 500 --emd-points 1024]
+
+Part 1 (CD): the same N samples vs N references. The baseline is a
+PointFlow-style brute force: every pair's CD by a batched torch distance
+matrix in float32, then COV / MMD / 1-NN from the full matrices. Ours: exact
+float64 CD on k-d trees, only for the pairs the lower bounds cannot rule out.
+With ``--full`` the baseline computes every pair (about 95 ms a pair at 2048
+points here: an hour for 128 vs 128), and the script prints the largest
+difference of every metric; without it the baseline's time is measured on a
+random subset of the pairs and extrapolated (said so in the output).
+
+Part 2: the wall time of every metric, EMD included (exact, POT), for
+``--emd-n`` vs ``--emd-n`` houses at ``--emd-points`` points (0 to skip).
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from housewire_bench.chamfer import chamfer_bruteforce_torch, chamfer_distance
+from housewire_bench.evaluate import BenchConfig, evaluate, point_clouds
+from housewire_bench.inputs import load_wireframes
+from housewire_bench.setmetrics import coverage, minimum_matching_distance, one_nn_accuracy
+from housewire_data.build import BuildParams
+from housewire_data.dataset_build import DatasetOptions, build_dataset
+from housewire_data.synth import synth_plans
+
+
+def houses(n_total: int, tmp: Path, seed: int) -> list:
+    synth_plans(n_total, tmp / f"plans{seed}", seed=seed, progress=False)
+    build_dataset(tmp / f"plans{seed}", tmp / f"ds{seed}", BuildParams(seed=seed), DatasetOptions(), progress=False)
+    return load_wireframes(tmp / f"ds{seed}", split="all").houses
+
+
+def brute_matrix(clouds: list, pairs: list, batch: int = 8) -> np.ndarray:
+    import torch
+
+    out = []
+    for s in range(0, len(pairs), batch):
+        b = pairs[s : s + batch]
+        x = np.stack([clouds[i] for i, _ in b]).astype(np.float32)
+        y = np.stack([clouds[j] for _, j in b]).astype(np.float32)
+        out.append(chamfer_bruteforce_torch(x, y, dtype=torch.float32))
+    return np.concatenate(out)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--n", type=int, default=128)
+    ap.add_argument("--points", type=int, default=2048)
+    ap.add_argument("--full", action="store_true", help="brute-force every pair (slow) and compare every metric")
+    ap.add_argument("--subset", type=int, default=64, help="pairs timed for the extrapolated baseline")
+    ap.add_argument("--emd-n", type=int, default=500)
+    ap.add_argument("--emd-points", type=int, default=1024)
+    ap.add_argument("--workers", type=int, default=None)
+    args = ap.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        n = args.n
+        hs = houses(2 * n, tmp, seed=0)
+        ref, gen = hs[:n], hs[n : 2 * n]
+        cfg = BenchConfig(points=args.points, metrics=("cd",), workers=args.workers, progress=False)
+        t = time.perf_counter()
+        ours, info = evaluate(gen, ref, cfg)
+        t_ours = time.perf_counter() - t
+        clouds = point_clouds(ref + gen, cfg)
+        N = 2 * n
+        all_pairs = [(i, j) for i in range(N) for j in range(i + 1, N)]
+        print(f"CD, {n} vs {n} houses at {args.points} points: ours {t_ours:.1f} s "
+              f"({info['cd']['pairs_computed']} of {info['cd']['pairs_total']} pairs exact)")
+        if args.full:
+            t = time.perf_counter()
+            vals = brute_matrix(clouds, all_pairs)
+            t_brute = time.perf_counter() - t
+            d = np.zeros((N, N))
+            for (i, j), v in zip(all_pairs, vals):
+                d[i, j] = d[j, i] = v
+            m_rr, m_gg, m_gr = d[:n, :n], d[n:, n:], d[n:, :n]
+            base = {"COV-CD": coverage(m_gr), "MMD-CD": minimum_matching_distance(m_gr) * 1e3,
+                    "1-NN-CD": one_nn_accuracy(m_rr, m_gg, m_gr)}
+            label = "measured on every pair"
+        else:
+            rng = np.random.default_rng(0)
+            sub = [all_pairs[k] for k in rng.choice(len(all_pairs), size=min(args.subset, len(all_pairs)), replace=False)]
+            t = time.perf_counter()
+            vals = brute_matrix(clouds, sub)
+            t_brute = (time.perf_counter() - t) * len(all_pairs) / len(sub)
+            base = None
+            label = f"extrapolated from {len(sub)} timed pairs"
+        exact = np.array([chamfer_distance(clouds[i], clouds[j]) for i, j in (all_pairs if args.full else sub)][: len(vals)])
+        rel = float(np.max(np.abs(vals - exact) / np.maximum(exact, 1e-300)))
+        print(f"brute force (torch float32, every pair): {t_brute:.1f} s ({label})")
+        print(f"speed ratio: {t_brute / t_ours:.1f}x faster (target: at least 30x)")
+        print(f"largest relative difference of a CD value, float32 brute force vs exact float64: {rel:.2e}")
+        if base is not None:
+            for k, v in base.items():
+                print(f"  {k}: ours {ours[k]:.6f}, brute force {v:.6f}, difference {abs(ours[k] - v):.3g}")
+        if args.emd_n:
+            hs2 = houses(2 * args.emd_n, tmp, seed=1)
+            cfg2 = BenchConfig(points=args.emd_points, workers=args.workers, progress=True)
+            t = time.perf_counter()
+            m, info2 = evaluate(hs2[args.emd_n :], hs2[: args.emd_n], cfg2)
+            dt = time.perf_counter() - t
+            print(f"all metrics, {args.emd_n} vs {args.emd_n} houses at {args.emd_points} points: {dt:.0f} s "
+                  f"(target: under 600 s); exact pairs: " + ", ".join(f"{k} {v['pairs_computed']}/{v['pairs_total']}" for k, v in info2.items()))
+            print("  " + ", ".join(f"{k} {v:.3f}" for k, v in m.items()))
+
+
+if __name__ == "__main__":
+    main()

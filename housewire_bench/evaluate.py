@@ -1,0 +1,185 @@
+"""The whole benchmark: point clouds, exact CD and EMD, pruned nearest
+neighbours, COV / MMD / 1-NN, connectivity; the numbers of the paper's Table 1."""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from .bounds import ProjectionEMDBound, VoxelCDBound
+from .cache import PairCache, cloud_hash
+from .chamfer import chamfer_bruteforce_torch, chamfer_trees
+from .connectivity import component_count, component_kld, cvp
+from .emd import emd_exact
+from .normalize import normalize_points
+from .sampling import sample_points
+from .search import full_neighbours, pruned_neighbours
+from .setmetrics import from_neighbours
+
+__all__ = ["METRICS", "BenchConfig", "point_clouds", "evaluate"]
+
+METRICS = ("cd", "emd", "cvp", "kld")
+
+
+@dataclass(frozen=True)
+class BenchConfig:
+    points: int = 4096  # points per house, as the paper
+    sampling: str = "random"  # random | stratified
+    seed: int = 0
+    normalize: str = "bbox"  # bbox | none
+    metrics: tuple[str, ...] = METRICS
+    workers: int | None = None  # processes for exact distances (default: all cores)
+    device: str = "cpu"  # cpu | cuda: CD by batched brute force in torch on that device
+    cache: str | None = None  # folder for the pair-distance cache
+    prune: bool = True  # lower-bound pruning (identical results, far fewer exact pairs)
+    progress: bool = True
+
+    def to_dict(self) -> dict:
+        d = dataclasses.asdict(self)
+        d["metrics"] = list(self.metrics)
+        d["cd"] = "squared Euclidean, mean per direction, summed (PointFlow); x 10^3"
+        d["emd"] = "exact W1 (mean matched Euclidean distance), POT network simplex; x 10^2"
+        return d
+
+
+def point_clouds(houses: Sequence[tuple[np.ndarray, np.ndarray]], config: BenchConfig) -> list[np.ndarray]:
+    """One normalized cloud per house; house ``i`` (of the union, references first)
+    is sampled from ``(seed, i)``."""
+    return [
+        normalize_points(sample_points(v, l, config.points, config.sampling, config.seed, i), v, config.normalize)
+        for i, (v, l) in enumerate(houses)
+    ]
+
+
+# Worker state, inherited through fork: the clouds and lazily built trees.
+_CLOUDS: list[np.ndarray] = []
+_TREES: dict[int, cKDTree] = {}
+
+
+def _tree(i: int) -> cKDTree:
+    t = _TREES.get(i)
+    if t is None:
+        t = _TREES[i] = cKDTree(_CLOUDS[i])
+    return t
+
+
+def _cd_chunk(pairs):
+    return [chamfer_trees(_CLOUDS[i], _CLOUDS[j], _tree(i), _tree(j)) for i, j in pairs]
+
+
+def _emd_chunk(pairs):
+    return [emd_exact(_CLOUDS[i], _CLOUDS[j]) for i, j in pairs]
+
+
+class _Exact:
+    """Exact distances for lists of pairs: the disk cache first, then a process pool."""
+
+    def __init__(self, metric: str, clouds, config: BenchConfig):
+        self.metric, self.config = metric, config
+        self.hashes = [cloud_hash(c) for c in clouds]
+        self.cache = PairCache(config.cache, metric)
+        self.workers = config.workers or os.cpu_count() or 1
+        self.pool = None
+        self.computed = 0
+        self.clouds = clouds
+
+    def __enter__(self):
+        global _CLOUDS, _TREES
+        _CLOUDS, _TREES = self.clouds, {}
+        if self.workers > 1 and not (self.metric == "cd" and self.config.device != "cpu"):
+            import multiprocessing as mp
+
+            self.pool = mp.get_context("fork").Pool(self.workers)
+        return self
+
+    def __exit__(self, *exc):
+        if self.pool is not None:
+            self.pool.terminate()
+
+    def __call__(self, pairs: list[tuple[int, int]]) -> list[float]:
+        out: list[float | None] = [self.cache.get(self.hashes[i], self.hashes[j]) for i, j in pairs]
+        todo = [k for k, v in enumerate(out) if v is None]
+        if todo:
+            need = [pairs[k] for k in todo]
+            values = self._compute(need)
+            self.cache.add([(self.hashes[i], self.hashes[j], v) for (i, j), v in zip(need, values)])
+            for k, v in zip(todo, values):
+                out[k] = v
+            self.computed += len(need)
+        return out  # type: ignore[return-value]
+
+    def _compute(self, pairs):
+        if self.metric == "cd" and self.config.device != "cpu":
+            out = []
+            for s in range(0, len(pairs), 256):
+                batch = pairs[s : s + 256]
+                x = np.stack([_CLOUDS[i] for i, _ in batch])
+                y = np.stack([_CLOUDS[j] for _, j in batch])
+                out += chamfer_bruteforce_torch(x, y, device=self.config.device).tolist()
+            return out
+        fn = _cd_chunk if self.metric == "cd" else _emd_chunk
+        if self.pool is None or len(pairs) < 2 * self.workers:
+            return fn(pairs)
+        size = max(1, min(64, len(pairs) // (4 * self.workers)))
+        chunks = [pairs[s : s + size] for s in range(0, len(pairs), size)]
+        return [v for part in self.pool.map(fn, chunks) for v in part]
+
+
+def _set_metrics(metric: str, clouds, n_ref: int, n_gen: int, config: BenchConfig) -> tuple[dict, dict]:
+    with _Exact(metric, clouds, config) as exact:
+        if config.prune:
+            trees = [_tree(i) for i in range(len(clouds))]
+            bound = VoxelCDBound(clouds, trees) if metric == "cd" else ProjectionEMDBound(clouds, trees)
+            nb, _ = pruned_neighbours(n_ref, n_gen, bound.row, exact, progress=config.progress, desc=f"exact {metric.upper()}")
+        else:
+            nb, _ = full_neighbours(n_ref, n_gen, exact)
+        n = n_ref + n_gen
+        info = {"pairs_total": n * (n - 1) // 2, "pairs_computed": exact.computed}
+    return from_neighbours(nb), info
+
+
+def evaluate(samples: Sequence[tuple[np.ndarray, np.ndarray]], reference: Sequence[tuple[np.ndarray, np.ndarray]],
+             config: BenchConfig = BenchConfig()) -> tuple[dict[str, float], dict]:
+    """Table 1's metrics of ``samples`` against ``reference``.
+
+    Parameters
+    ----------
+    samples, reference : sequence of (vertices (V, 3), lines (L, 2))
+
+    Returns
+    -------
+    metrics : dict
+        ``COV-CD``, ``COV-EMD`` (%), ``MMD-CD`` (x 10^3), ``MMD-EMD`` (x 10^2),
+        ``1-NN-CD``, ``1-NN-EMD`` (%), ``2L-CVP``, ``3L-CVP`` (%), ``KLD``, for
+        the metrics asked for.
+    info : dict
+        Exact pairs computed per distance, out of all pairs.
+    """
+    metrics: dict[str, float] = {}
+    info: dict = {}
+    n_ref, n_gen = len(reference), len(samples)
+    wanted = set(config.metrics)
+    if wanted & {"cd", "emd"}:
+        if n_ref < 1 or n_gen < 1:
+            raise ValueError("COV, MMD and 1-NN need at least one sample and one reference")
+        clouds = point_clouds(list(reference) + list(samples), config)
+        for metric, scale in (("cd", 1e3), ("emd", 1e2)):
+            if metric not in wanted:
+                continue
+            m, info[metric] = _set_metrics(metric, clouds, n_ref, n_gen, config)
+            tag = metric.upper()
+            metrics[f"COV-{tag}"] = m["COV"]
+            metrics[f"MMD-{tag}"] = m["MMD"] * scale
+            metrics[f"1-NN-{tag}"] = m["1-NN"]
+    if "cvp" in wanted:
+        metrics["2L-CVP"], metrics["3L-CVP"] = cvp(samples)
+    if "kld" in wanted:
+        ref_counts = np.array([component_count(v, l) for v, l in reference])
+        gen_counts = np.array([component_count(v, l) for v, l in samples])
+        metrics["KLD"] = component_kld(ref_counts, gen_counts)
+    return metrics, info

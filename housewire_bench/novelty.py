@@ -1,0 +1,80 @@
+"""Novelty: how far each sample is from the training set (the paper's novelty
+figure): the CD (x 10^3) to its nearest training house, found exactly by the
+pruned search, a histogram, and chosen samples beside their nearest houses."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from .bounds import VoxelCDBound
+from .evaluate import BenchConfig, _Exact, _tree, point_clouds
+from .search import pruned_knn
+
+__all__ = ["novelty", "novelty_figures"]
+
+
+def novelty(samples: Sequence, train: Sequence, config: BenchConfig = BenchConfig(), k: int = 3) -> dict:
+    """Each sample's ``k`` nearest training houses under CD.
+
+    Returns
+    -------
+    dict
+        ``cd_x1e3`` (per sample, to its nearest training house), ``nearest``
+        (per sample, the training indices of its ``k`` nearest, closest first),
+        ``nearest_cd_x1e3`` (their distances).
+    """
+    clouds = point_clouds(list(train) + list(samples), config)
+    n_t = len(train)
+    with _Exact("cd", clouds, config) as exact:
+        bound = VoxelCDBound(clouds, [_tree(i) for i in range(len(clouds))])
+        found = pruned_knn(np.arange(n_t, len(clouds)), np.arange(n_t), k, bound.row, exact,
+                           progress=config.progress, desc="novelty CD")
+    return {
+        "cd_x1e3": [f[0][0] * 1e3 for f in found],
+        "nearest": [[j for _, j in f] for f in found],
+        "nearest_cd_x1e3": [[d * 1e3 for d, _ in f] for f in found],
+    }
+
+
+def novelty_figures(result: dict, samples: Sequence, train: Sequence, out: str | Path, show: int = 4) -> list[Path]:
+    """``histogram.png`` of the distances and ``nearest.png``: the first ``show``
+    samples, each beside its nearest training houses."""
+    import io
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from housewire_data.components import house_from_published_order
+    from housewire_data.format import atomic_write_bytes
+    from housewire_data.render import render_houses
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    fig, ax = plt.subplots(figsize=(6, 3.5), dpi=100)
+    ax.hist(result["cd_x1e3"], bins=30, color="#4a7ab5")
+    ax.set_xlabel("CD to the nearest training house (x 10^3)")
+    ax.set_ylabel("samples")
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png")
+    plt.close(fig)
+    atomic_write_bytes(out / "histogram.png", buf.getvalue())
+    houses, titles = [], []
+    for i in range(min(show, len(samples))):
+        houses.append(house_from_published_order(*samples[i]))
+        titles.append(f"sample {i}")
+        for j, d in zip(result["nearest"][i], result["nearest_cd_x1e3"][i]):
+            houses.append(house_from_published_order(*train[j]))
+            titles.append(f"train {j}: CD {d:.2f}")
+    paths = [out / "histogram.png"]
+    if houses:
+        per_row = 1 + len(result["nearest"][0])
+        render_houses(houses, out / "nearest.png", size=(250 * per_row, 250 * min(show, len(samples))), titles=titles,
+                      columns=per_row)
+        paths.append(out / "nearest.png")
+    return paths

@@ -1,0 +1,68 @@
+"""The benchmark report: a terminal table in the layout of the paper's Table 1,
+JSON for machines, Markdown for papers and READMEs."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from housewire_data.format import atomic_write_bytes
+
+__all__ = ["COLUMNS", "UNITS", "markdown_table", "print_table", "write_json", "write_markdown"]
+
+#: (group, distance, key) in the order of the paper's Table 1.
+COLUMNS = [
+    ("COV (%, ↑)", "CD", "COV-CD"), ("COV (%, ↑)", "EMD", "COV-EMD"),
+    ("MMD (↓)", "CD ×10³", "MMD-CD"), ("MMD (↓)", "EMD ×10²", "MMD-EMD"),
+    ("1-NN (%, ↓ to 50)", "CD", "1-NN-CD"), ("1-NN (%, ↓ to 50)", "EMD", "1-NN-EMD"),
+    ("CVP (%, ↑)", "2L", "2L-CVP"), ("CVP (%, ↑)", "3L", "3L-CVP"),
+    ("KLD (↓)", "comp.", "KLD"),
+]
+UNITS = {"COV-CD": "%", "COV-EMD": "%", "MMD-CD": "x1e3", "MMD-EMD": "x1e2", "1-NN-CD": "%", "1-NN-EMD": "%",
+         "2L-CVP": "%", "3L-CVP": "%", "KLD": "nats"}
+
+
+def _fmt(key: str, metrics: dict) -> str:
+    v = metrics.get(key)
+    if v is None:
+        return "–"
+    return f"{v:.3f}" if key == "KLD" else f"{v:.2f}"
+
+
+def print_table(metrics: dict, title: str, notes: list[str]) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    t = Table(title=title, show_lines=False)
+    t.add_column("")
+    for group, dist, key in COLUMNS:
+        if key in metrics:
+            t.add_column(f"{group}\n{dist}", justify="right")
+    t.add_row("samples", *[_fmt(k, metrics) for _, _, k in COLUMNS if k in metrics])
+    console = Console()
+    console.print(t)
+    for n in notes:
+        console.print(n)
+
+
+def markdown_table(metrics: dict, name: str = "samples") -> str:
+    keys = [c for c in COLUMNS if c[2] in metrics]
+    head = "| | " + " | ".join(f"{g} {d}" for g, d, _ in keys) + " |"
+    sep = "|---|" + "---:|" * len(keys)
+    row = f"| {name} | " + " | ".join(_fmt(k, metrics) for _, _, k in keys) + " |"
+    return "\n".join([head, sep, row]) + "\n"
+
+
+def write_json(path: str | Path, metrics: dict, config: dict, invalid: list, info: dict, novelty: dict | None = None) -> None:
+    doc = {"metrics": metrics, "units": {k: UNITS[k] for k in metrics}, "config": config,
+           "invalid_samples": invalid, "exact_pairs": info}
+    if novelty is not None:
+        doc["novelty"] = novelty
+    atomic_write_bytes(path, (json.dumps(doc, indent=1) + "\n").encode())
+
+
+def write_markdown(path: str | Path, metrics: dict, config: dict, name: str = "samples") -> None:
+    text = markdown_table(metrics, name)
+    text += (f"\n{config['points']} points per house ({config['sampling']} sampling, seed {config['seed']}), "
+             f"{config['normalize']} normalization; CD: {config['cd']}; EMD: {config['emd']}.\n")
+    atomic_write_bytes(path, text.encode())

@@ -1,0 +1,77 @@
+"""COV, MMD and 1-NN accuracy (PointFlow's ``lgan_mmd_cov`` and ``knn`` with k = 1).
+
+With ``M_gr[i, j] = D(g_i, r_j)`` and ties broken toward the lowest index:
+
+* COV = |{argmin_j M_gr[i, j] : i}| / |S_r|, in percent;
+* MMD = mean_j min_i M_gr[i, j];
+* 1-NN: over S_r followed by S_g, each shape's nearest other shape (itself
+  excluded, ties toward the lowest index in that order); the accuracy is the
+  share whose nearest shape is of the same set, in percent.
+
+The functions on full matrices are the reference; :func:`from_neighbours`
+computes the same from the nearest neighbours a pruned search returns.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["coverage", "minimum_matching_distance", "one_nn_accuracy", "Neighbours", "from_neighbours", "neighbours_from_matrices"]
+
+
+def coverage(m_gr: np.ndarray) -> float:
+    """COV in percent. ``m_gr`` : (G, R)."""
+    return 100.0 * len(np.unique(np.argmin(m_gr, axis=1))) / m_gr.shape[1]
+
+
+def minimum_matching_distance(m_gr: np.ndarray) -> float:
+    """MMD: the mean over references of the distance to the closest sample."""
+    return float(np.mean(np.min(m_gr, axis=0)))
+
+
+def one_nn_accuracy(m_rr: np.ndarray, m_gg: np.ndarray, m_gr: np.ndarray) -> float:
+    """1-NN accuracy in percent (50 is ideal)."""
+    nr, ng = m_rr.shape[0], m_gg.shape[0]
+    d = np.block([[m_rr, m_gr.T], [m_gr, m_gg]]).astype(np.float64)
+    np.fill_diagonal(d, np.inf)
+    nearest = np.argmin(d, axis=1)
+    label = np.r_[np.zeros(nr, bool), np.ones(ng, bool)]
+    return 100.0 * float(np.mean(label[nearest] == label))
+
+
+@dataclass
+class Neighbours:
+    """For every shape of the union (references first, then samples): its nearest
+    reference and its nearest sample (itself excluded), distances and indices
+    within their own sets."""
+
+    n_ref: int
+    d_ref: np.ndarray
+    i_ref: np.ndarray
+    d_gen: np.ndarray
+    i_gen: np.ndarray
+
+
+def neighbours_from_matrices(m_rr: np.ndarray, m_gg: np.ndarray, m_gr: np.ndarray) -> Neighbours:
+    nr = m_rr.shape[0]
+    rr = m_rr.astype(np.float64).copy()
+    gg = m_gg.astype(np.float64).copy()
+    np.fill_diagonal(rr, np.inf)
+    np.fill_diagonal(gg, np.inf)
+    to_ref = np.vstack([rr, m_gr])  # (R + G, R)
+    to_gen = np.vstack([m_gr.T, gg])  # (R + G, G)
+    return Neighbours(nr, to_ref.min(1), to_ref.argmin(1), to_gen.min(1), to_gen.argmin(1))
+
+
+def from_neighbours(nb: Neighbours) -> dict[str, float]:
+    """COV, MMD and 1-NN from nearest neighbours (identical to the matrix versions)."""
+    nr = nb.n_ref
+    cov = 100.0 * len(np.unique(nb.i_ref[nr:])) / nr
+    mmd = float(np.mean(nb.d_gen[:nr]))
+    # a reference wins a tie against a sample: it comes first in the union
+    nearest_is_ref = nb.d_ref <= nb.d_gen
+    is_ref = np.arange(len(nb.d_ref)) < nr
+    nna = 100.0 * float(np.mean(nearest_is_ref == is_ref))
+    return {"COV": cov, "MMD": mmd, "1-NN": nna}

@@ -1,0 +1,109 @@
+import json
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from hwire.main import main
+from housewire_data.build import BuildParams
+from housewire_data.dataset_build import DatasetOptions, build_dataset
+from housewire_data.official import export_official
+
+
+@pytest.fixture(scope="module")
+def dataset(plans_dir, tmp_path_factory):
+    out = tmp_path_factory.mktemp("bench") / "ds"
+    build_dataset(plans_dir, out, BuildParams(), DatasetOptions(chunk_size=200), workers=1, progress=False)
+    return out
+
+
+def test_bad_samples_are_reported_and_the_rest_scored(dataset, tmp_path):
+    samples = tmp_path / "samples"
+    export_official(dataset, samples, split="train")
+    good = sorted(samples.glob("*.npz"))
+    for f in good[12:]:
+        f.unlink()
+    with np.load(good[0]) as z:
+        v, l = z["vertices"].copy(), z["lines"].copy()
+    bad_v = v.copy()
+    bad_v[0, 0] = np.nan
+    np.savez(samples / "90000.npz", vertices=bad_v, lines=l)
+    bad_l = l.copy()
+    bad_l[0, 0] = 10_000
+    np.savez(samples / "90001.npz", vertices=v, lines=bad_l)
+    np.savez(samples / "90002.npz", vertices=v, lines=np.zeros((0, 2), np.int32))
+    (samples / "90003.npz").write_bytes(b"garbage")
+    r = CliRunner().invoke(main, ["bench", str(samples), "--reference", str(dataset), "--split", "test",
+                                  "--points", "128", "--workers", "1", "--json", str(tmp_path / "r.json"),
+                                  "--markdown", str(tmp_path / "r.md")])
+    assert r.exit_code == 0, r.output
+    assert "4 invalid samples left out" in r.output
+    doc = json.loads((tmp_path / "r.json").read_text())
+    reasons = {x["file"].rsplit("/", 1)[-1]: x["reason"] for x in doc["invalid_samples"]}
+    assert set(reasons) == {"90000.npz", "90001.npz", "90002.npz", "90003.npz"}
+    assert "non-finite" in reasons["90000.npz"] and "outside [0," in reasons["90001.npz"]
+    assert reasons["90002.npz"] == "no segments" and "unreadable" in reasons["90003.npz"]
+    m = doc["metrics"]
+    assert set(m) == {"COV-CD", "COV-EMD", "MMD-CD", "MMD-EMD", "1-NN-CD", "1-NN-EMD", "2L-CVP", "3L-CVP", "KLD"}
+    assert m["2L-CVP"] == 100.0 and m["3L-CVP"] == 100.0
+    assert 0 < m["COV-CD"] <= 100 and m["MMD-CD"] > 0 and 0 <= m["1-NN-EMD"] <= 100
+    assert doc["config"]["n_samples"] == 12 and doc["config"]["points"] == 128
+    assert doc["config"]["emd"].startswith("exact W1")
+    assert "| samples |" in (tmp_path / "r.md").read_text()
+
+
+def test_identical_sets_give_perfect_scores_and_cache_is_reused(dataset, tmp_path):
+    args = ["bench", str(dataset), "--reference", str(dataset), "--split", "all", "--points", "64",
+            "--sampling", "stratified", "--workers", "1", "--metrics", "cd,kld", "--cache", str(tmp_path / "c"),
+            "--json", str(tmp_path / "a.json")]
+    # a dataset scored against itself: every sample has its twin at distance 0
+    r = CliRunner().invoke(main, args)
+    assert r.exit_code == 0, r.output
+    m = json.loads((tmp_path / "a.json").read_text())["metrics"]
+    assert m["COV-CD"] == 100.0 and m["MMD-CD"] == 0.0 and m["1-NN-CD"] == 0.0
+    assert m["KLD"] == pytest.approx(0.0, abs=1e-5)
+    first = json.loads((tmp_path / "a.json").read_text())["exact_pairs"]["cd"]["pairs_computed"]
+    assert first > 0
+    r = CliRunner().invoke(main, args)
+    assert json.loads((tmp_path / "a.json").read_text())["exact_pairs"]["cd"]["pairs_computed"] == 0
+    assert json.loads((tmp_path / "a.json").read_text())["metrics"] == m
+
+
+def test_reference_from_samples_manifest(dataset, tmp_path, monkeypatch):
+    samples = tmp_path / "s"
+    export_official(dataset, samples, split="test")
+    (samples / "manifest.json").write_text(json.dumps({"dataset": str(dataset)}))
+    r = CliRunner().invoke(main, ["bench", str(samples), "--split", "test", "--points", "32", "--workers", "1",
+                                  "--metrics", "cvp"])
+    assert r.exit_code == 0, r.output
+    assert f"({dataset}, split test)" in r.output.replace("\n", "")
+
+
+def test_novelty_finds_exact_nearest_training_houses(dataset, tmp_path):
+    from housewire_bench.chamfer import chamfer_distance
+    from housewire_bench.evaluate import BenchConfig, point_clouds
+    from housewire_bench.inputs import load_wireframes
+    from housewire_bench.novelty import novelty
+
+    train = load_wireframes(dataset, split="train").houses[:30]
+    samples = load_wireframes(dataset, split="test").houses[:5]
+    cfg = BenchConfig(points=64, workers=1, progress=False)
+    res = novelty(samples, train, cfg, k=3)
+    clouds = point_clouds(train + samples, cfg)
+    for s in range(5):
+        d = np.array([chamfer_distance(clouds[30 + s], clouds[j]) for j in range(30)])
+        order = np.lexsort((np.arange(30), d))[:3]
+        assert res["nearest"][s] == order.tolist()
+        assert np.allclose(res["nearest_cd_x1e3"][s], d[order] * 1e3, rtol=1e-12)
+
+
+def test_novelty_cli_writes_figures(dataset, tmp_path):
+    samples = tmp_path / "s"
+    export_official(dataset, samples, split="test")
+    r = CliRunner().invoke(main, ["bench", str(samples), "--reference", str(dataset), "--points", "32", "--workers", "1",
+                                  "--metrics", "cvp", "--novelty", str(dataset), "--novelty-dir", str(tmp_path / "nov"),
+                                  "--novelty-show", "2", "--json", str(tmp_path / "r.json")])
+    assert r.exit_code == 0, r.output
+    assert (tmp_path / "nov" / "histogram.png").exists() and (tmp_path / "nov" / "nearest.png").exists()
+    doc = json.loads((tmp_path / "r.json").read_text())
+    assert len(doc["novelty"]["cd_x1e3"]) == len(list(samples.glob("*.npz")))

@@ -1,0 +1,87 @@
+import numpy as np
+import pytest
+
+from housewire_bench.bounds import ProjectionEMDBound, VoxelCDBound
+from housewire_bench.chamfer import chamfer_distance
+from housewire_bench.emd import emd_exact
+from housewire_bench.search import full_neighbours, pruned_neighbours
+from housewire_bench.setmetrics import (
+    coverage, from_neighbours, minimum_matching_distance, neighbours_from_matrices, one_nn_accuracy,
+)
+from scipy.spatial import cKDTree
+
+
+def test_known_small_matrix():
+    # 3 samples x 2 references
+    m_gr = np.array([[1.0, 5.0], [2.0, 6.0], [4.0, 3.0]])
+    assert coverage(m_gr) == 100.0
+    assert minimum_matching_distance(m_gr) == pytest.approx((1.0 + 3.0) / 2)
+    m_gr2 = np.array([[1.0, 5.0], [2.0, 6.0], [0.5, 3.0]])
+    assert coverage(m_gr2) == 50.0
+
+
+def test_ties_go_to_lowest_index():
+    m_gr = np.array([[2.0, 2.0], [2.0, 2.0]])
+    assert coverage(m_gr) == 50.0  # both samples pick reference 0
+    # 1-NN tie between a reference and a sample: the reference (earlier) wins
+    m_rr = np.array([[0.0, 9.0], [9.0, 0.0]])
+    m_gg = np.array([[0.0, 1.0], [1.0, 0.0]])
+    m_gr = np.array([[1.0, 9.0], [9.0, 9.0]])
+    # ref0: nearest sample0 (1) -> wrong; ref1: all 9, tie between ref0 (index 0) and samples -> ref0, right
+    # sample0: ref0 (1) ties sample1 (1) -> ref0 wins -> wrong; sample1: sample0 (1) -> right
+    assert one_nn_accuracy(m_rr, m_gg, m_gr) == 50.0
+
+
+def test_identical_and_disjoint_sets():
+    rng = np.random.default_rng(0)
+    p = rng.random((6, 2))
+    d = np.linalg.norm(p[:, None] - p[None], axis=-1)
+    assert coverage(d) == 100.0 and minimum_matching_distance(d) == 0.0
+    assert one_nn_accuracy(d, d, d) == 0.0
+    far = p + 100.0
+    m_gr = np.linalg.norm(far[:, None] - p[None], axis=-1)
+    dff = np.linalg.norm(far[:, None] - far[None], axis=-1)
+    assert one_nn_accuracy(d, dff, m_gr) == 100.0
+
+
+def test_neighbours_give_the_matrix_metrics():
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        pts = rng.integers(0, 4, size=(11, 2)).astype(float)  # many exact ties
+        d = np.linalg.norm(pts[:, None] - pts[None], axis=-1)
+        nr = 5
+        m_rr, m_gg, m_gr = d[:nr, :nr], d[nr:, nr:], d[nr:, :nr]
+        got = from_neighbours(neighbours_from_matrices(m_rr, m_gg, m_gr))
+        assert got == {"COV": coverage(m_gr), "MMD": minimum_matching_distance(m_gr),
+                       "1-NN": one_nn_accuracy(m_rr, m_gg, m_gr)}
+
+
+def clouds_of_shapes(n, k, seed):
+    rng = np.random.default_rng(seed)
+    out = []
+    for i in range(n):
+        c = rng.normal(size=3) * 0.3
+        out.append(np.clip(c + rng.normal(size=(k, 3)) * rng.uniform(0.1, 0.4), -1, 1))
+    return out
+
+
+@pytest.mark.parametrize("metric", ["cd", "emd"])
+def test_pruned_equals_unpruned(metric):
+    for seed in range(3):
+        clouds = clouds_of_shapes(18, 48, seed)
+        trees = [cKDTree(c) for c in clouds]
+        fn = chamfer_distance if metric == "cd" else emd_exact
+
+        def exact(pairs):
+            return [fn(clouds[i], clouds[j]) for i, j in pairs]
+
+        bound = VoxelCDBound(clouds, trees) if metric == "cd" else ProjectionEMDBound(clouds, trees)
+        full, d = full_neighbours(8, 10, exact)
+        # every bound is below its exact value
+        for i in range(18):
+            lb = bound.row(i)
+            assert np.all(lb[np.arange(18) != i] <= d[i][np.arange(18) != i])
+        pruned, memo = pruned_neighbours(8, 10, bound.row, exact)
+        assert from_neighbours(pruned) == from_neighbours(full)
+        assert np.array_equal(pruned.i_ref, full.i_ref) and np.array_equal(pruned.i_gen, full.i_gen)
+        assert len(memo) <= 18 * 17 // 2
