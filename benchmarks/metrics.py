@@ -56,7 +56,7 @@ def main() -> None:
     ap.add_argument("--n", type=int, default=128)
     ap.add_argument("--points", type=int, default=2048)
     ap.add_argument("--full", action="store_true", help="brute-force every pair (slow) and compare every metric")
-    ap.add_argument("--subset", type=int, default=64, help="pairs timed for the extrapolated baseline")
+    ap.add_argument("--subset", type=int, default=256, help="pairs timed for the extrapolated baseline")
     ap.add_argument("--emd-n", type=int, default=500)
     ap.add_argument("--emd-points", type=int, default=1024)
     ap.add_argument("--workers", type=int, default=None)
@@ -76,6 +76,7 @@ def main() -> None:
         print(f"CD, {n} vs {n} houses at {args.points} points: ours {t_ours:.1f} s "
               f"({info['cd']['pairs_computed']} of {info['cd']['pairs_total']} pairs exact)")
         if args.full:
+            brute_matrix(clouds, all_pairs[:8])  # warm up torch before timing
             t = time.perf_counter()
             vals = brute_matrix(clouds, all_pairs)
             t_brute = time.perf_counter() - t
@@ -89,6 +90,7 @@ def main() -> None:
         else:
             rng = np.random.default_rng(0)
             sub = [all_pairs[k] for k in rng.choice(len(all_pairs), size=min(args.subset, len(all_pairs)), replace=False)]
+            brute_matrix(clouds, sub[:8])  # warm up torch (thread pool, allocator) before timing
             t = time.perf_counter()
             vals = brute_matrix(clouds, sub)
             t_brute = (time.perf_counter() - t) * len(all_pairs) / len(sub)

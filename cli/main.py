@@ -45,7 +45,6 @@ def validate(path: Path, quiet: bool) -> None:
 
     Prints one line per problem; exits 1 if there is any.
     """
-    import housewire_data.plan_check  # noqa: F401  (registers the RPLAN folder check)
     from housewire_data.validate import validate_path
 
     problems = validate_path(path)

@@ -141,7 +141,11 @@ def build_house(plan: Plan, params: BuildParams = BuildParams()) -> tuple[House,
     notes: list[str] = []
     cy, cx = plan_center(plan.boundary)
     rows, cols = np.flatnonzero(plan.boundary.any(1)), np.flatnonzero(plan.boundary.any(0))
-    ext = mask_outline(plan.boundary[rows[0] : rows[-1] + 1, cols[0] : cols[-1] + 1] > 0, (rows[0], cols[0]))
+    # everything of a valid plan lies inside the boundary's bounding box: work on that crop
+    r0, c0 = int(rows[0]), int(cols[0])
+    crop = (slice(r0, int(rows[-1]) + 1), slice(c0, int(cols[-1]) + 1))
+    boundary, instance, category = plan.boundary[crop], plan.instance[crop], plan.category[crop]
+    ext = mask_outline(boundary > 0, (r0, c0))
     ext_xy = ext.vertices[:, ::-1]
     if not _valid_outline(ext_xy):
         raise GeometryError("the exterior outline is not a valid polygon")
@@ -149,16 +153,16 @@ def build_house(plan: Plan, params: BuildParams = BuildParams()) -> tuple[House,
         notes.append(f"exterior wall in {ext.pieces} pieces, kept the largest")
 
     rooms: list[tuple[np.ndarray, int]] = []
-    boxes = ndimage.find_objects(plan.instance)
+    boxes = ndimage.find_objects(instance)
     for k, box in enumerate(boxes, 1):
         if box is None:
             continue
-        mask = plan.instance[box] == k
+        mask = instance[box] == k
         size = int(mask.sum())
         if size < params.min_room_pixels:
             notes.append(f"room {k} dropped: {size} pixels (< {params.min_room_pixels})")
             continue
-        xy, out = _room_outline(mask, (box[0].start, box[1].start))
+        xy, out = _room_outline(mask, (r0 + box[0].start, c0 + box[1].start))
         if xy is None:
             notes.append(f"room {k} dropped: no valid outline")
             continue
@@ -166,7 +170,7 @@ def build_house(plan: Plan, params: BuildParams = BuildParams()) -> tuple[House,
             notes.append(f"room {k} in {out.pieces} pieces, kept the largest")
         if out.holes_filled:
             notes.append(f"room {k}: {out.holes_filled} hole pixels filled")
-        cat = int(plan.category[box][mask][0])
+        cat = int(category[box][mask][0])
         rooms.append((xy, cat))
     if not rooms:
         raise GeometryError("no rooms")

@@ -38,15 +38,42 @@ def component_order(vertices: np.ndarray, lines: np.ndarray, semantic: np.ndarra
     lines : (L, 2) int
     semantic, component : (L,)
     """
-    keys = []
-    for c in np.unique(component):
-        seg = component == c
-        sem = int(semantic[seg][0])
-        rank = 0 if sem == SEMANTIC_EXTERIOR else 2 if sem == SEMANTIC_ROOF else 1
-        v = vertices[np.unique(lines[seg])]
-        k = np.lexsort((v[:, 0], v[:, 1]))[0]
-        keys.append((rank, float(v[k, 1]), float(v[k, 0]), int(c)))
-    return [k[3] for k in sorted(keys)]
+    comps, first_seg = np.unique(component, return_index=True)
+    sem = semantic[first_seg]
+    rank = np.where(sem == SEMANTIC_EXTERIOR, 0, np.where(sem == SEMANTIC_ROOF, 2, 1))
+    # every (component, vertex) incidence, sorted by component then (y, x): the first of each run
+    c = np.concatenate([component, component])
+    v = np.concatenate([lines[:, 0], lines[:, 1]])
+    o = np.lexsort((vertices[v, 0], vertices[v, 1], c))
+    firsts = o[np.r_[True, c[o][1:] != c[o][:-1]]]
+    ymin, xmin = vertices[v[firsts], 1], vertices[v[firsts], 0]
+    return comps[np.lexsort((comps, xmin, ymin, rank))].tolist()
+
+
+def _adjacency(lines: np.ndarray) -> dict[int, list[int]]:
+    adj: dict[int, list[int]] = {}
+    for a, b in lines.tolist():
+        adj.setdefault(a, []).append(b)
+        adj.setdefault(b, []).append(a)
+    for v in adj.values():
+        v.sort()
+    return adj
+
+
+def _bfs(adj: dict[int, list[int]], start: int) -> list[tuple[int, int]]:
+    out, listed, seen = [], set(), {start}
+    queue = deque([start])
+    while queue:
+        u = queue.popleft()
+        for w in adj.get(u, ()):
+            e = (u, w) if u < w else (w, u)
+            if e not in listed:
+                listed.add(e)
+                out.append(e)
+            if w not in seen:
+                seen.add(w)
+                queue.append(w)
+    return out
 
 
 def bfs_segments(lines: np.ndarray, start: int) -> np.ndarray:
@@ -66,25 +93,7 @@ def bfs_segments(lines: np.ndarray, start: int) -> np.ndarray:
     -------
     (L, 2) int64
     """
-    adj: dict[int, list[int]] = {}
-    for a, b in lines.tolist():
-        adj.setdefault(a, []).append(b)
-        adj.setdefault(b, []).append(a)
-    for v in adj.values():
-        v.sort()
-    out, listed, seen = [], set(), {start}
-    queue = deque([start])
-    while queue:
-        u = queue.popleft()
-        for w in adj.get(u, ()):
-            e = (u, w) if u < w else (w, u)
-            if e not in listed:
-                listed.add(e)
-                out.append(e)
-            if w not in seen:
-                seen.add(w)
-                queue.append(w)
-    return np.array(out, dtype=np.int64).reshape(-1, 2)
+    return np.array(_bfs(_adjacency(lines), start), dtype=np.int64).reshape(-1, 2)
 
 
 def _relabel(house: House, order: list[int]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -113,16 +122,19 @@ def semantic_order(house: House) -> House:
     remap[new_order] = np.arange(len(new_order))
     lines = remap[house.lines]
     vcomp = vertex_comp[new_order]
+    # components are disjoint: one adjacency serves every component's walk
+    adj = _adjacency(lines)
+    # each component's first vertex (room vertices interleave: one block sorted together)
+    starts = np.full(len(order), len(vcomp), dtype=np.int64)
+    np.minimum.at(starts, vcomp, np.arange(len(vcomp)))
     out_lines, out_comp = [], []
-    for c in range(len(order)):
-        seg = lines[comp == c]
-        start = int(np.flatnonzero(vcomp == c)[0])
-        bfs = bfs_segments(seg, start)
-        out_lines.append(bfs)
+    for c, start in enumerate(starts.tolist()):
+        bfs = _bfs(adj, start)
+        out_lines += bfs
         out_comp.append(np.full(len(bfs), c, dtype=np.int32))
-    lines = np.concatenate(out_lines)
     comp = np.concatenate(out_comp)
-    return House.make(house.vertices[new_order], lines, sem_of[comp], comp, room_type, house.source)
+    return House.make(house.vertices[new_order], np.array(out_lines, dtype=np.int64), sem_of[comp], comp, room_type,
+                      house.source)
 
 
 def zyx_order(house: House) -> House:

@@ -157,7 +157,12 @@ def check_plan(rgba: np.ndarray) -> tuple[list[str], list[str]]:
         errors.append(f"rooms of non-room categories {bad} (rooms are categories 0-12)")
     if errors:
         return errors, warnings
-    stray = (inside > 0) & ~room & ~np.isin(category, (INTERIOR_WALL, INTERIOR_DOOR))
+    # the structural checks below need only the plan's bounding box
+    extent = (inside > 0) | (category == INTERIOR_DOOR)
+    rows, cols = np.flatnonzero(extent.any(1)), np.flatnonzero(extent.any(0))
+    crop = (slice(rows[0], rows[-1] + 1), slice(cols[0], cols[-1] + 1))
+    inside, category, room = inside[crop], category[crop], room[crop]
+    stray = (inside > 0) & ~room & (category != INTERIOR_WALL) & (category != INTERIOR_DOOR)
     if stray.any():
         warnings.append(f"{int(stray.sum())} stray inside pixels with instance 0")
     tiny = np.flatnonzero(sizes[1:] < TINY_ROOM_PIXELS) + 1

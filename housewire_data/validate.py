@@ -289,6 +289,8 @@ def register_folder_validator(applies: Callable[[Path], bool], validate: Callabl
 def validate_path(path: str | Path) -> list[Problem]:
     """Validate a dataset directory, a shard, a house file, or a folder of
     published-layout files (or of RPLAN plans, once registered)."""
+    from . import plan_check  # noqa: F401  (registers the RPLAN folder check; imports this module)
+
     path = Path(path)
     if not path.exists():
         return [Problem(str(path), "no such file or directory")]

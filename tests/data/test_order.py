@@ -1,0 +1,48 @@
+"""The semantic order reproduces the published files' order."""
+
+import numpy as np
+
+from housewire_data.components import house_from_published_order
+from housewire_data.format import House, read_official_file
+from housewire_data.order import bfs_segments, semantic_order, zyx_order
+
+
+def shuffled(h, seed):
+    rng = np.random.default_rng(seed)
+    perm = rng.permutation(len(h.vertices))
+    inv = np.argsort(perm)
+    sp = rng.permutation(len(h.lines))
+    return House.make(h.vertices[perm], inv[h.lines][sp][:, ::-1], h.semantic[sp], h.component[sp], h.room_type)
+
+
+def test_published_vertex_and_wall_order_reproduced_from_any_shuffle(official_files):
+    exact_roofs = 0
+    for f in official_files:
+        v, l = read_official_file(f)
+        h = house_from_published_order(v, l)
+        for seed in range(3):
+            o = semantic_order(shuffled(h, seed))
+            assert np.array_equal(o.vertices, v)
+            walls = h.semantic != 2
+            assert np.array_equal(o.lines[walls], l[walls])
+            assert np.array_equal(o.component, h.component)
+        roof = ~walls
+        # roofs: the same segments; the published file writes some hips higher vertex first
+        assert {frozenset(s) for s in o.lines[roof].tolist()} == {frozenset(s) for s in l[roof].tolist()}
+        exact_roofs += [frozenset(s) for s in o.lines[roof].tolist()] == [frozenset(s) for s in l[roof].tolist()]
+    assert exact_roofs >= len(official_files) - 2  # as the conventions doc measured
+
+
+def test_bfs_exact():
+    # a square 0-1-2-3 with a tail 2-4
+    lines = np.array([[2, 4], [0, 1], [3, 0], [1, 2], [2, 3]])
+    assert bfs_segments(lines, 0).tolist() == [[0, 1], [0, 3], [1, 2], [2, 3], [2, 4]]
+
+
+def test_zyx_order_sorts_everything(official_files):
+    v, l = read_official_file(official_files[0])
+    h = house_from_published_order(v, l)
+    z = zyx_order(h)
+    keys = [tuple(r) for r in z.vertices[:, ::-1]]
+    assert keys == sorted(keys)
+    assert z.lines.tolist() == sorted(z.lines.tolist()) and np.all(z.lines[:, 0] < z.lines[:, 1])
