@@ -136,38 +136,40 @@ def roof_wireframe(vertices: np.ndarray, faces: list[list[int]], tol: float = 1e
     # merge coincident vertices (CGAL can emit one node per coinciding event)
     key = np.round(vertices / tol).astype(np.int64)
     _, first, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
-    inverse = inverse.reshape(-1)
+    inverse = inverse.reshape(-1).tolist()
     verts = vertices[first]
-    planes = []
+    vl = verts.tolist()  # faces are small: plain Python beats numpy calls per face
+    planes: list = []
     edge_faces: dict[tuple[int, int], list[int]] = {}
     for fi, f in enumerate(faces):
-        f = [int(inverse[i]) for i in f]
+        f = [inverse[i] for i in f]
         f = [v for k, v in enumerate(f) if v != f[k - 1]]
         if len(f) < 3:
             planes.append(None)
             continue
-        pts = verts[f]
         # Newell's method, robust for non-convex faces
-        p, q = pts, np.concatenate([pts[1:], pts[:1]])
-        normal = np.array([
-            np.sum((p[:, 1] - q[:, 1]) * (p[:, 2] + q[:, 2])),
-            np.sum((p[:, 2] - q[:, 2]) * (p[:, 0] + q[:, 0])),
-            np.sum((p[:, 0] - q[:, 0]) * (p[:, 1] + q[:, 1])),
-        ])
-        norm = np.linalg.norm(normal)
+        nx = ny = nz = cx = cy = cz = 0.0
+        for k in range(len(f)):
+            p, q = vl[f[k]], vl[f[(k + 1) % len(f)]]
+            nx += (p[1] - q[1]) * (p[2] + q[2])
+            ny += (p[2] - q[2]) * (p[0] + q[0])
+            nz += (p[0] - q[0]) * (p[1] + q[1])
+            cx, cy, cz = cx + p[0], cy + p[1], cz + p[2]
+        norm = math.sqrt(nx * nx + ny * ny + nz * nz)
         if norm == 0:
             planes.append(None)
             continue
-        normal /= norm
-        planes.append((normal, float(normal @ pts.mean(axis=0))))
+        nx, ny, nz = nx / norm, ny / norm, nz / norm
+        planes.append((nx, ny, nz, (nx * cx + ny * cy + nz * cz) / len(f)))
         for k in range(len(f)):
-            e = (min(f[k - 1], f[k]), max(f[k - 1], f[k]))
-            edge_faces.setdefault(e, []).append(fi)
+            a, b = f[k - 1], f[k]
+            edge_faces.setdefault((a, b) if a < b else (b, a), []).append(fi)
     lines = []
     for e, fs in edge_faces.items():
         if len(fs) == 2 and planes[fs[0]] is not None and planes[fs[1]] is not None:
-            (n1, d1), (n2, d2) = planes[fs[0]], planes[fs[1]]
-            if abs(abs(n1 @ n2) - 1) < 1e-9 and abs(d1 - np.sign(n1 @ n2) * d2) < 1e-6:
+            a, b = planes[fs[0]], planes[fs[1]]
+            dot = a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+            if abs(abs(dot) - 1) < 1e-9 and abs(a[3] - math.copysign(1.0, dot) * b[3]) < 1e-6:
                 continue  # a split of one plane: not a roof line
         lines.append(e)
     lines = np.array(sorted(lines), dtype=np.int64).reshape(-1, 2)

@@ -96,6 +96,12 @@ def encode_png(rgba: np.ndarray) -> bytes:
     return buf.getvalue()
 
 
+_OK_BOUNDARY = np.zeros(256, dtype=bool)
+_OK_BOUNDARY[[0, BOUNDARY_EXTERIOR_WALL, BOUNDARY_FRONT_DOOR]] = True
+_OK_INSIDE = np.zeros(256, dtype=bool)
+_OK_INSIDE[[0, INSIDE]] = True
+
+
 def _present(arr: np.ndarray) -> np.ndarray:
     """The values a uint8 array holds (a bincount: far faster than np.unique here)."""
     return np.flatnonzero(np.bincount(arr.ravel(), minlength=256))
@@ -120,11 +126,12 @@ def check_plan(rgba: np.ndarray) -> tuple[list[str], list[str]]:
     warnings: list[str] = []
     # contiguous channels: every test below reads them whole
     boundary, category, instance, inside = np.moveaxis(rgba, -1, 0).copy()
-    if not np.all((boundary == 0) | (boundary == BOUNDARY_EXTERIOR_WALL) | (boundary == BOUNDARY_FRONT_DOOR)):
+    # value sets by table lookup: one pass over each channel
+    if not _OK_BOUNDARY[boundary].all():
         errors.append(f"boundary channel has values {_bad_values(boundary, (0, 127, 255))[:8]}, expected 0, 127 or 255")
     if category.max() > INTERIOR_DOOR:
         errors.append(f"category channel has unknown values {_bad_values(category, range(0, 18))[:8]} (codes are 0-17)")
-    if not np.all((inside == 0) | (inside == INSIDE)):
+    if not _OK_INSIDE[inside].all():
         errors.append(f"inside channel has values {_bad_values(inside, (0, INSIDE))[:8]}, expected 0 or 255")
     if errors:
         return errors, warnings
