@@ -113,16 +113,80 @@ def import_official_cmd(directory: Path, out: Path, split: str) -> None:
 
 
 @main.command("export")
-@click.argument("dataset", type=click.Path(path_type=Path))
-@click.option("--layout", type=click.Choice(["official"]), default="official", show_default=True)
+@click.argument("path", type=click.Path(path_type=Path))
+@click.option("--layout", type=click.Choice(["official"]), default=None,
+              help="The authors' published layout (one NNNNN.npz per house); the default without --format.")
+@click.option("--format", "fmt", type=click.Choice(["obj", "ply", "glb"]), default=None,
+              help="Line sets (and with --mesh, meshes) coloured per part.")
+@click.option("--mesh", is_flag=True, help="With --format: also the faces (floors, ceilings, walls, roof faces).")
 @click.option("--split", default="all", show_default=True, help="all, train, test, ...")
+@click.option("--index", "-i", type=int, default=None, help="With --format: one house only (OUT is then a file).")
 @click.option("-o", "--out", type=click.Path(path_type=Path), required=True)
-def export_cmd(dataset: Path, layout: str, split: str, out: Path) -> None:
-    """Write DATASET in the published layout (one NNNNN.npz per house)."""
-    from housewire_data.official import export_official
+def export_cmd(path: Path, layout, fmt, mesh: bool, split: str, index, out: Path) -> None:
+    """Write PATH in the published layout, or as OBJ / PLY / GLB files people can open."""
+    if fmt is None:
+        if mesh or index is not None:
+            raise click.BadParameter("--mesh and --index go with --format", param_hint="--format")
+        from housewire_data.official import export_official
 
-    n = export_official(dataset, out, split=split)
-    click.echo(f"wrote {n} files to {out}")
+        n = export_official(path, out, split=split)
+        click.echo(f"wrote {n} files to {out}")
+        return
+    if layout is not None:
+        raise click.BadParameter("give either --layout or --format", param_hint="--layout")
+    from housewire_data.exports import export_house
+    from housewire_data.load import load_houses
+
+    houses = load_houses(path, split=None if split == "all" else split)
+    if index is not None:
+        if not 0 <= index < len(houses):
+            raise click.BadParameter(f"{path} has {len(houses)} houses", param_hint="--index")
+        targets = [(houses[index], out)]
+    elif len(houses) == 1 and out.suffix == f".{fmt}":
+        targets = [(houses[0], out)]
+    else:
+        names = [f"{h.source:05d}" if h.source >= 0 else f"house-{i:05d}" for i, h in enumerate(houses)]
+        targets = [(h, out / f"{n}.{fmt}") for h, n in zip(houses, names)]
+    open_faces = 0
+    for h, target in targets:
+        problems = export_house(h, target, fmt, mesh=mesh)
+        for p in problems:
+            click.echo(f"{target}: {p}", err=True)
+        open_faces += len(problems)
+    click.echo(f"wrote {len(targets)} {fmt.upper()} file(s) to {out}" + (f"; {open_faces} open faces reported" if mesh else ""))
+
+
+@main.command("segment")
+@click.argument("samples", type=click.Path(path_type=Path))
+@click.option("-o", "--out", type=click.Path(path_type=Path), required=True, help="Format v1 dataset to write.")
+def segment_cmd(samples: Path, out: Path) -> None:
+    """Label unlabelled houses (a model's samples): exterior, rooms, roof, from their components."""
+    from housewire_bench.inputs import load_wireframes
+    from housewire_data.format import DroppedInput, HouseSet, write_dataset
+    from housewire_data.official import source_from_name
+    from housewire_data.segment import segment_house
+
+    w = load_wireframes(samples)
+    houses, warnings, dropped = [], [], [DroppedInput(x["file"], x["reason"]) for x in w.invalid]
+    for name, (v, l) in zip(w.names, w.houses):
+        try:
+            seg = segment_house(v, l, source=source_from_name(Path(name.split("#")[0])) if "#" not in name else -1)
+        except ValueError as e:
+            dropped.append(DroppedInput(name, str(e)))
+            continue
+        houses.append(seg.house)
+        notes = []
+        if seg.unclassified:
+            notes.append(f"components {seg.unclassified} fit no class (kept as rooms)")
+        if seg.merged_vertices or seg.dropped_segments:
+            notes.append(f"merged {seg.merged_vertices} coincident vertices, dropped {seg.dropped_segments} segments")
+        if notes:
+            warnings.append(DroppedInput(name, "; ".join(notes)))
+    write_dataset(out, {"all": HouseSet.from_houses(houses)}, parameters={"segmented_from": str(samples)},
+                  dropped=dropped, warnings=warnings)
+    for d in dropped:
+        click.echo(f"skipped {d.input}: {d.reason}", err=True)
+    click.echo(f"wrote {out}: {len(houses)} houses, {len(warnings)} with notes, {len(dropped)} skipped")
 
 
 @main.command("synth-plans")
