@@ -156,6 +156,27 @@ def export_cmd(path: Path, layout, fmt, mesh: bool, split: str, index, out: Path
     click.echo(f"wrote {len(targets)} {fmt.upper()} file(s) to {out}" + (f"; {open_faces} open faces reported" if mesh else ""))
 
 
+@main.command("view")
+@click.argument("path", type=click.Path(path_type=Path))
+@click.option("--index", "-i", type=int, default=0, show_default=True)
+@click.option("--split", default=None, help="For a dataset: one split.")
+@click.option("--html", "html_out", type=click.Path(path_type=Path), default=None,
+              help="Write one self-contained page (rotate, zoom, toggle parts) instead of opening a window.")
+def view_cmd(path: Path, index: int, split, html_out) -> None:
+    """Look at a house: an interactive window (pyvista), or a shareable HTML page."""
+    from housewire_data.load import load_houses
+    from housewire_data.viewer import show_house, write_house_page
+
+    houses = load_houses(path, split=split)
+    if not 0 <= index < len(houses):
+        raise click.BadParameter(f"{path} has {len(houses)} houses", param_hint="--index")
+    if html_out is not None:
+        write_house_page(houses[index], html_out)
+        click.echo(f"wrote {html_out}")
+    else:
+        show_house(houses[index])
+
+
 @main.command("segment")
 @click.argument("samples", type=click.Path(path_type=Path))
 @click.option("-o", "--out", type=click.Path(path_type=Path), required=True, help="Format v1 dataset to write.")
