@@ -43,6 +43,14 @@ def part_names(house: House) -> list[str]:
     return names
 
 
+def _vertex_components(house: House) -> np.ndarray:
+    """The component of every vertex (components share no vertex): (V,) int64."""
+    vcomp = np.zeros(len(house.vertices), dtype=np.int64)
+    vcomp[house.lines[:, 0]] = house.component
+    vcomp[house.lines[:, 1]] = house.component
+    return vcomp
+
+
 def _colors(house: House) -> tuple[np.ndarray, np.ndarray]:
     """uint8 RGB per segment and per component."""
     seg, _ = segment_colors(house)
@@ -64,9 +72,7 @@ def _faces(house: House, mesh: bool):
 
 def _obj(house: House, mesh: bool) -> tuple[bytes, list[str]]:
     _, comp_rgb = _colors(house)
-    vcomp = np.zeros(len(house.vertices), dtype=np.int64)
-    vcomp[house.lines[:, 0]] = house.component
-    vcomp[house.lines[:, 1]] = house.component
+    vcomp = _vertex_components(house)
     faces, problems = _faces(house, mesh)
     names = part_names(house)
     out = io.StringIO()
@@ -86,9 +92,7 @@ def _obj(house: House, mesh: bool) -> tuple[bytes, list[str]]:
 
 def _ply(house: House, mesh: bool) -> tuple[bytes, list[str]]:
     seg_rgb, comp_rgb = _colors(house)
-    vcomp = np.zeros(len(house.vertices), dtype=np.int64)
-    vcomp[house.lines[:, 0]] = house.component
-    vcomp[house.lines[:, 1]] = house.component
+    vcomp = _vertex_components(house)
     faces, problems = _faces(house, mesh)
     sem_of = np.zeros(house.n_components, dtype=np.int64)
     sem_of[house.component] = house.semantic

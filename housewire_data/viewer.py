@@ -113,8 +113,10 @@ def write_house_page(house: House, out: str | Path, title: str | None = None) ->
     return Path(out)
 
 
-def show_house(house: House) -> None:  # pragma: no cover - needs a display
-    """An interactive pyvista window (the optional extra ``housewire[view]``)."""
+def show_house(house: House, off_screen: bool = False, screenshot: str | Path | None = None) -> None:
+    """An interactive pyvista window (the optional extra ``housewire[view]``),
+    one line set per part with a legend; ``off_screen`` and ``screenshot``
+    render to a PNG instead (headless machines, tests)."""
     try:
         import pyvista as pv
     except ImportError:
@@ -122,13 +124,16 @@ def show_house(house: House) -> None:  # pragma: no cover - needs a display
 
         raise HousewireError("hwire view needs pyvista: pip install 'housewire[view]' (or use --html OUT)") from None
     colors, _ = segment_colors(house)
-    pl = pv.Plotter()
+    pl = pv.Plotter(off_screen=off_screen)
+    pl.set_background("white")
     for c, name in enumerate(part_names(house)):
         seg = house.component == c
         if not seg.any():
             continue
         lines = house.lines[seg]
         cells = np.column_stack([np.full(len(lines), 2), lines]).ravel()
-        pl.add_mesh(pv.PolyData(house.vertices, lines=cells), color=colors[seg][0], line_width=2, label=name)
-    pl.add_legend()
-    pl.show()
+        pl.add_mesh(pv.PolyData(house.vertices * [1.0, -1.0, 1.0], lines=cells), color=colors[seg][0], line_width=2,
+                    label=name)
+    pl.add_legend(bcolor="white")
+    pl.camera_position = "iso"
+    pl.show(screenshot=str(screenshot) if screenshot else None, auto_close=True)

@@ -229,3 +229,14 @@ def test_html_viewer_in_a_real_browser(rect_house, tmp_path):
     with Image.open(shot) as im:
         px = np.asarray(im.convert("RGB")).reshape(-1, 3)
     assert (px.min(axis=1) < 200).mean() > 0.002  # coloured lines on white, not a blank page
+
+
+def test_pyvista_view_renders_off_screen(rect_house, tmp_path):
+    from PIL import Image
+
+    from housewire_data.viewer import show_house
+
+    show_house(rect_house, off_screen=True, screenshot=tmp_path / "pv.png")
+    with Image.open(tmp_path / "pv.png") as im:
+        px = np.asarray(im.convert("RGB")).reshape(-1, 3)
+    assert (px.min(axis=1) < 200).mean() > 0.002
