@@ -75,7 +75,7 @@ def main() -> None:
         segs_files = 0
         for f in sorted(per.iterdir()):
             with np.load(f) as z:
-                v, l = z["vertices"], z["lines"]
+                _, l = z["vertices"], z["lines"]
             segs_files += l.shape[0]
         t_files = time.perf_counter() - t
     assert segs == segs_files

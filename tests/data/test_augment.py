@@ -2,10 +2,10 @@ import numpy as np
 from click.testing import CliRunner
 
 from hwire.main import main
-from housewire_data.augment import AugmentParams, augment_house, augment_set, random_transform, transform_house
+from housewire_data.augment import augment_house, random_transform, transform_house
 from housewire_data.build import BuildParams
 from housewire_data.dataset_build import DatasetOptions, build_dataset
-from housewire_data.format import read_dataset, read_manifest
+from housewire_data.format import read_manifest
 from housewire_data.order import semantic_order
 from housewire_data.validate import check_geometry, check_semantics, validate_path
 

@@ -1,7 +1,5 @@
 """build-dataset over synthetic plans: invariants, determinism, resume, defects."""
 
-import json
-import shutil
 import subprocess
 import sys
 import time
@@ -11,7 +9,7 @@ import pytest
 
 from housewire_data.build import BuildParams
 from housewire_data.dataset_build import DatasetOptions, build_dataset
-from housewire_data.format import SEMANTIC_ROOF, read_dataset, read_manifest
+from housewire_data.format import SEMANTIC_ROOF, read_dataset
 from housewire_data.plan_check import plan_files
 from housewire_data.rplan import read_plan
 from housewire_data.split import split_by_hash
@@ -115,7 +113,7 @@ def test_max_segments_filter_records_reason(plans_dir, tmp_path):
 
 def test_zyx_order_is_valid_and_same_segments(plans_dir, built, tmp_path):
     out, _ = built
-    m = build_dataset(plans_dir, tmp_path / "z", BuildParams(seed=5, order="zyx"), DatasetOptions(chunk_size=200),
+    build_dataset(plans_dir, tmp_path / "z", BuildParams(seed=5, order="zyx"), DatasetOptions(chunk_size=200),
                       workers=1, progress=False)
     assert [str(p) for p in validate_path(tmp_path / "z")] == []
     sem, zyx = read_dataset(out), read_dataset(tmp_path / "z")

@@ -55,7 +55,6 @@ def test_exact_faces_of_prisms_and_roof(rect_house, l_house):
 
 
 def test_prisms_watertight_roof_faces_planar(rect_house, plans_dir):
-    from housewire_data.dataset_build import DatasetOptions, build_dataset
 
     houses = [rect_house]
     for h in houses:

@@ -4,7 +4,6 @@ import numpy as np
 import pytest
 from shapely.geometry import Point, Polygon
 
-from housewire_data.build import plan_center
 from housewire_data.components import vertex_components
 from housewire_data.polygons import mask_outline
 from housewire_data.plan_check import plan_files

@@ -1,6 +1,5 @@
 """The RPLAN reader rejects broken files with a message naming the problem."""
 
-import io
 
 import numpy as np
 import pytest

@@ -5,7 +5,7 @@ import pytest
 from scipy import ndimage
 
 from housewire_data.plan_codes import (
-    BOUNDARY_EXTERIOR_WALL, BOUNDARY_FRONT_DOOR, FRONT_DOOR, INTERIOR_DOOR, INTERIOR_WALL, LIVING_ROOM,
+    BOUNDARY_EXTERIOR_WALL, BOUNDARY_FRONT_DOOR, FRONT_DOOR, INTERIOR_DOOR, INTERIOR_WALL,
 )
 from housewire_data.plan_stats import outline_corners, plan_statistics
 from housewire_data.rplan import Plan, check_plan, read_plan

@@ -2,7 +2,6 @@ import io
 import zipfile
 
 import numpy as np
-import pytest
 
 from housewire_data.format import House, encode_shard, write_dataset, write_shard, HouseSet
 from housewire_data.validate import validate_path
