@@ -1,0 +1,52 @@
+"""Model inputs on hand-made houses: exact values."""
+
+import numpy as np
+
+from housewire_model.features import dequantize, quantize, segment_features, segment_graph
+
+
+def square_with_post():
+    # a unit square in the plane z = 0 and a vertical post on its first corner
+    v = np.array([[0, 0, 0], [0.5, 0, 0], [0.5, 0.5, 0], [0, 0.5, 0], [0, 0, 0.5]], float)
+    l = np.array([[0, 1], [1, 2], [2, 3], [3, 0], [0, 4]])
+    return v, l
+
+
+def test_quantize_exact():
+    assert quantize(np.array([-1.0, -0.99, 0.0, 0.999, 1.0])).tolist() == [0, 0, 64, 127, 127]
+    b = np.arange(128)
+    assert np.array_equal(quantize(dequantize(b)), b)
+    assert dequantize(np.array([0, 127])).tolist() == [-1 + 1 / 128, 1 - 1 / 128]
+
+
+def test_segment_graph_exact():
+    _, l = square_with_post()
+    g = segment_graph(l)
+    # segment 0 = (0,1) touches 1 (at v1), 3 and 4 (at v0); the post 4 touches 0 and 3
+    expect = sorted([(0, 1), (0, 3), (0, 4), (1, 0), (1, 2), (2, 1), (2, 3), (3, 2), (3, 0), (3, 4), (4, 0), (4, 3)])
+    assert [tuple(x) for x in g.T.tolist()] == expect
+    # a repeated segment shares two vertices: not a neighbour
+    assert segment_graph(np.array([[0, 1], [1, 0]])).shape == (2, 0)
+
+
+def test_segment_features_exact():
+    v, l = square_with_post()
+    f = segment_features(v, l)
+    assert np.allclose(f["length"], [0.5] * 5)
+    # direction signed so the first non-zero component is positive: (3,0) runs -y -> +y
+    assert f["direction"].tolist() == [[1, 0, 0], [0, 1, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]]
+    assert f["midpoint"][4].tolist() == [0, 0, 0.25]
+    # segment 0's neighbours 1, 3 (perpendicular in plane), 4 (perpendicular): mean pi/2
+    assert np.allclose(f["angle"], np.pi / 2)
+    assert f["bins"][1].tolist() == [96, 64, 64, 96, 96, 64]
+    assert f["coords"].shape == (5, 6)
+
+
+def test_angles_fold_into_a_quarter_turn():
+    v = np.array([[0, 0, 0], [1, 0, 0], [2, 1, 0]], float)
+    l = np.array([[0, 1], [1, 2]])
+    f = segment_features(v, l)
+    assert np.allclose(f["angle"], np.pi / 4)
+    v2 = np.array([[0, 0, 0], [1, 0, 0], [0, 0.1, 0]], float)  # a sharp turn: folded
+    f2 = segment_features(v2, l)
+    assert 0 <= f2["angle"][0] <= np.pi / 2 and np.isclose(f2["angle"][0], np.arctan(0.1))
