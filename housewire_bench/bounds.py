@@ -9,12 +9,10 @@ Both bounds hold exactly (up to a relative safety margin for rounding):
   ``CD(X, Y) >= sum_v w_X(v) max(0, F_Y(v) - delta)^2 + (the same, X and Y swapped)``
   with ``w_X(v)`` the share of X's points in voxel ``v`` and ``F_Y`` the exact
   distance from each voxel centre to Y (one k-d tree query per voxel, once per shape).
-* **EMD, 1-D projections and a dual solution.** Projection onto a unit
-  vector is 1-Lipschitz, so W1 of the projections (exact by sorting) is at
-  most W1 of the clouds (13 directions: the axes and the face and body
-  diagonals). And ``f = 0, g_j = min_i |x_i - y_j|`` is a feasible dual of the
-  matching problem, so ``W1 >= mean_y d(y, X)`` (and the same swapped), which
-  the voxel fields bound from below as for CD, without the squares.
+* **EMD, 1-D projections.** Projection onto a unit vector is 1-Lipschitz,
+  so W1 of the projections (exact by sorting) is at most W1 of the clouds
+  (13 directions: the axes and the face and body diagonals). (The dual bound
+  ``W1 >= mean_y d(y, X)`` was tried and never beat the projections on houses.)
 """
 
 from __future__ import annotations
@@ -33,18 +31,22 @@ SAFETY = 1e-9
 
 
 class VoxelCDBound:
-    """Lower bounds on CD (or, with ``squared=False``, on the one-sided mean
-    nearest-point distances) between every pair of a set of clouds.
+    """Lower bounds on CD between every pair of a set of clouds.
 
     Parameters
     ----------
     clouds : sequence of (K, 3) float64
     trees : sequence of cKDTree, one per cloud
-    grid : int
-        Voxels per axis.
+    grid : int, optional
+        Voxels per axis. The default is as fine as 1 GB of fields allows, up
+        to 36 (finer fields prune more pairs; measured at 2048 points, 96
+        houses: 58, 41 and 29 exact pairs per search at 20, 28 and 36).
     """
 
-    def __init__(self, clouds: Sequence[np.ndarray], trees: Sequence[cKDTree], grid: int = 20, squared: bool = True):
+    def __init__(self, clouds: Sequence[np.ndarray], trees: Sequence[cKDTree], grid: int | None = None,
+                 memory: float = 1e9):
+        if grid is None:
+            grid = int(max(12, min(36, (memory / 8 / max(len(clouds), 1)) ** (1 / 3))))
         allpts = np.concatenate([c.reshape(-1, 3) for c in clouds]) if len(clouds) else np.zeros((1, 3))
         lo, hi = allpts.min(axis=0), allpts.max(axis=0)
         span = float(np.max(hi - lo)) or 1.0
@@ -59,8 +61,8 @@ class VoxelCDBound:
         self.F = np.empty((n, g3), dtype=np.float64)
         rows, cols, vals = [], [], []
         for i, (c, t) in enumerate(zip(clouds, trees)):
-            d, _ = t.query(centers, k=1)
-            self.F[i] = np.maximum(0.0, d - self.delta) ** (2 if squared else 1)
+            d, _ = t.query(centers, k=1, workers=-1)
+            self.F[i] = np.maximum(0.0, d - self.delta) ** 2
             idx = np.clip(((c - lo) / size).astype(np.int64), 0, grid - 1)
             flat = (idx[:, 0] * grid + idx[:, 1]) * grid + idx[:, 2]
             v, cnt = np.unique(flat, return_counts=True)
@@ -81,12 +83,6 @@ class VoxelCDBound:
         lb = self.F[:, occ] @ w + self.W @ self.F[i]
         return lb * (1 - SAFETY)
 
-    def one_sided(self, i: int) -> np.ndarray:
-        """The larger of the two one-sided terms, for every j: (N,) float64."""
-        lo, hi = self.W.indptr[i], self.W.indptr[i + 1]
-        occ, w = self.W.indices[lo:hi], self.W.data[lo:hi]
-        return np.maximum(self.F[:, occ] @ w, self.W @ self.F[i]) * (1 - SAFETY)
-
 
 class ProjectionEMDBound:
     """Lower bounds on exact W1 between every pair of equal-size clouds."""
@@ -94,10 +90,9 @@ class ProjectionEMDBound:
     DIRECTIONS = np.array([[1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 1, 0], [1, -1, 0], [1, 0, 1], [1, 0, -1],
                            [0, 1, 1], [0, 1, -1], [1, 1, 1], [1, 1, -1], [1, -1, 1], [-1, 1, 1]], float)
 
-    def __init__(self, clouds: Sequence[np.ndarray], trees: Sequence[cKDTree] | None = None):
+    def __init__(self, clouds: Sequence[np.ndarray]):
         dirs = self.DIRECTIONS / np.linalg.norm(self.DIRECTIONS, axis=1, keepdims=True)
         self.S = np.stack([np.sort(c @ dirs.T, axis=0) for c in clouds])  # (N, K, D)
-        self.fields = VoxelCDBound(clouds, trees, squared=False) if trees is not None else None
 
     def row(self, i: int) -> np.ndarray:
         """Lower bounds on W1(cloud i, cloud j) for every j.
@@ -106,7 +101,4 @@ class ProjectionEMDBound:
         -------
         (N,) float64
         """
-        lb = np.abs(self.S - self.S[i][None]).mean(axis=1).max(axis=1) * (1 - SAFETY)
-        if self.fields is not None:
-            lb = np.maximum(lb, self.fields.one_sided(i))
-        return lb
+        return np.abs(self.S - self.S[i][None]).mean(axis=1).max(axis=1) * (1 - SAFETY)

@@ -133,8 +133,10 @@ class _Exact:
 def _set_metrics(metric: str, clouds, n_ref: int, n_gen: int, config: BenchConfig) -> tuple[dict, dict]:
     with _Exact(metric, clouds, config) as exact:
         if config.prune:
-            trees = [_tree(i) for i in range(len(clouds))]
-            bound = VoxelCDBound(clouds, trees) if metric == "cd" else ProjectionEMDBound(clouds, trees)
+            if metric == "cd":
+                bound = VoxelCDBound(clouds, [_tree(i) for i in range(len(clouds))])
+            else:
+                bound = ProjectionEMDBound(clouds)
             nb, _ = pruned_neighbours(n_ref, n_gen, bound.row, exact, progress=config.progress, desc=f"exact {metric.upper()}")
         else:
             nb, _ = full_neighbours(n_ref, n_gen, exact)

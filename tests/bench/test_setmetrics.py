@@ -75,7 +75,7 @@ def test_pruned_equals_unpruned(metric):
         def exact(pairs):
             return [fn(clouds[i], clouds[j]) for i, j in pairs]
 
-        bound = VoxelCDBound(clouds, trees) if metric == "cd" else ProjectionEMDBound(clouds, trees)
+        bound = VoxelCDBound(clouds, trees) if metric == "cd" else ProjectionEMDBound(clouds)
         full, d = full_neighbours(8, 10, exact)
         # every bound is below its exact value
         for i in range(18):
