@@ -54,6 +54,7 @@ __all__ = [
     "write_shard",
     "read_shard",
     "read_shard_arrays",
+    "shard_layout_problems",
     "write_manifest",
     "read_manifest",
     "write_dataset",
@@ -389,6 +390,33 @@ def read_shard_arrays(path: str | os.PathLike) -> dict[str, np.ndarray]:
     return arrays
 
 
+def shard_layout_problems(arrays: Mapping[str, np.ndarray]) -> list[str]:
+    """Every way the arrays of a shard break the layout (keys, dtypes, shapes,
+    offsets, segment order); empty for a well-formed shard."""
+    out = []
+    for key, dtype in SHARD_KEYS.items():
+        if key not in arrays:
+            out.append(f"missing array {key!r}")
+        elif dtype is not None and arrays[key].dtype != np.dtype(dtype):
+            out.append(f"array {key!r} has dtype {arrays[key].dtype}, expected {np.dtype(dtype)}")
+    if out:
+        return out
+    if str(arrays["segment_order"]) not in SEGMENT_ORDERS:
+        out.append(f"unknown segment_order {str(arrays['segment_order'])!r} (known: {', '.join(SEGMENT_ORDERS)})")
+    for key, width in (("vertices", 3), ("lines", 2)):
+        if arrays[key].ndim != 2 or arrays[key].shape[1] != width:
+            out.append(f"array {key!r} has shape {arrays[key].shape}, expected (-1, {width})")
+    n = arrays["source"].shape[0]
+    for key, rows in (("vertex_offsets", "vertices"), ("line_offsets", "lines"), ("component_offsets", "room_type")):
+        off = arrays[key]
+        if off.shape != (n + 1,) or off[0] != 0 or off[-1] != arrays[rows].shape[0] or np.any(np.diff(off) < 0):
+            out.append(f"array {key!r} is not a valid offset array for {n} houses and {arrays[rows].shape[0]} rows")
+    for key in ("semantic", "component"):
+        if arrays[key].shape != (arrays["lines"].shape[0],):
+            out.append(f"array {key!r} has shape {arrays[key].shape}, expected ({arrays['lines'].shape[0]},)")
+    return out
+
+
 def read_shard(path: str | os.PathLike) -> HouseSet:
     """Read a shard or a house file.
 
@@ -397,37 +425,18 @@ def read_shard(path: str | os.PathLike) -> HouseSet:
     ReadError
         The file is missing or not a readable archive.
     FormatError
-        A key is missing or an array has the wrong dtype or shape.
+        A key is missing or an array has the wrong dtype or shape
+        (the first of :func:`shard_layout_problems`).
     VersionError
         The file's major version is unknown.
     """
     path = Path(path)
     arrays = read_shard_arrays(path)
-    fields: dict[str, Any] = {"segment_order": str(arrays.get("segment_order", "semantic"))}
-    if fields["segment_order"] not in SEGMENT_ORDERS:
-        raise FormatError(f"{path}: unknown segment_order {fields['segment_order']!r} (known: {', '.join(SEGMENT_ORDERS)})")
-    for key, dtype in SHARD_KEYS.items():
-        if dtype is None:
-            continue
-        if key not in arrays:
-            raise FormatError(f"{path}: missing array {key!r}")
-        a = arrays[key]
-        if a.dtype != np.dtype(dtype):
-            raise FormatError(f"{path}: array {key!r} has dtype {a.dtype}, expected {np.dtype(dtype)}")
-        fields[key] = a
-    for key, width in (("vertices", 3), ("lines", 2)):
-        if fields[key].ndim != 2 or fields[key].shape[1] != width:
-            raise FormatError(f"{path}: array {key!r} has shape {fields[key].shape}, expected (-1, {width})")
-    n = fields["source"].shape[0]
-    for key, total in (
-        ("vertex_offsets", fields["vertices"].shape[0]),
-        ("line_offsets", fields["lines"].shape[0]),
-        ("component_offsets", fields["room_type"].shape[0]),
-    ):
-        off = fields[key]
-        if off.shape != (n + 1,) or off[0] != 0 or off[-1] != total or np.any(np.diff(off) < 0):
-            raise FormatError(f"{path}: array {key!r} is not a valid offset array for {n} houses")
-    return HouseSet(**fields)
+    problems = shard_layout_problems(arrays)
+    if problems:
+        raise FormatError(f"{path}: {problems[0]}")
+    fields = {k: arrays[k] for k, dtype in SHARD_KEYS.items() if dtype is not None}
+    return HouseSet(**fields, segment_order=str(arrays["segment_order"]))
 
 
 # --------------------------------------------------------------------------- manifest

@@ -19,14 +19,13 @@ from .format import (
     SEMANTIC_EXTERIOR,
     SEMANTIC_NAMES,
     SEMANTIC_ROOF,
-    SEGMENT_ORDERS,
-    SHARD_KEYS,
     is_shard_file,
     official_files,
     read_manifest,
     read_official_file,
     read_shard_arrays,
     sha256_file,
+    shard_layout_problems,
 )
 
 __all__ = [
@@ -183,29 +182,6 @@ def check_published_order(n_vertices: int, lines: np.ndarray) -> list[str]:
     return []
 
 
-def _check_shard_layout(arrays: dict[str, np.ndarray]) -> list[str]:
-    out = []
-    for key, dtype in SHARD_KEYS.items():
-        if key not in arrays:
-            out.append(f"missing array {key!r}")
-        elif dtype is not None and arrays[key].dtype != np.dtype(dtype):
-            out.append(f"array {key!r} has dtype {arrays[key].dtype}, expected {np.dtype(dtype)}")
-    if out:
-        return out
-    for key, width in (("vertices", 3), ("lines", 2)):
-        if arrays[key].ndim != 2 or arrays[key].shape[1] != width:
-            out.append(f"array {key!r} has shape {arrays[key].shape}, expected (-1, {width})")
-    n = arrays["source"].shape[0]
-    for key, rows in (("vertex_offsets", "vertices"), ("line_offsets", "lines"), ("component_offsets", "room_type")):
-        off = arrays[key]
-        if off.shape != (n + 1,) or off[0] != 0 or off[-1] != arrays[rows].shape[0] or np.any(np.diff(off) < 0):
-            out.append(f"array {key!r} is not a valid offset array for {n} houses and {arrays[rows].shape[0]} rows")
-    for key in ("semantic", "component"):
-        if arrays[key].shape != (arrays["lines"].shape[0],):
-            out.append(f"array {key!r} has shape {arrays[key].shape}, expected ({arrays['lines'].shape[0]},)")
-    return out
-
-
 def validate_shard_file(path: str | Path) -> list[Problem]:
     """Every problem of a format v1 shard or house file."""
     path = Path(path)
@@ -213,13 +189,11 @@ def validate_shard_file(path: str | Path) -> list[Problem]:
         arrays = read_shard_arrays(path)
     except HousewireError as e:
         return [Problem(str(path), str(e).removeprefix(f"{path}: "))]
-    layout = _check_shard_layout(arrays)
+    layout = shard_layout_problems(arrays)
     if layout:
         return [Problem(str(path), m) for m in layout]
     out: list[Problem] = []
     order = str(arrays["segment_order"])
-    if order not in SEGMENT_ORDERS:
-        return [Problem(str(path), f"unknown segment_order {order!r} (known: {', '.join(SEGMENT_ORDERS)})")]
     vo, lo, co = arrays["vertex_offsets"], arrays["line_offsets"], arrays["component_offsets"]
     for i in range(len(arrays["source"])):
         v = arrays["vertices"][vo[i] : vo[i + 1]]
