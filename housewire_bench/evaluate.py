@@ -21,7 +21,7 @@ from .sampling import sample_points
 from .search import full_neighbours, pruned_neighbours
 from .setmetrics import from_neighbours
 
-__all__ = ["METRICS", "BenchConfig", "point_clouds", "evaluate"]
+__all__ = ["METRICS", "BenchConfig", "point_clouds", "cloud_tree", "ExactDistances", "evaluate"]
 
 METRICS = ("cd", "emd", "cvp", "kld")
 
@@ -61,7 +61,8 @@ _CLOUDS: list[np.ndarray] = []
 _TREES: dict[int, cKDTree] = {}
 
 
-def _tree(i: int) -> cKDTree:
+def cloud_tree(i: int) -> cKDTree:
+    """The k-d tree of cloud ``i`` of the clouds in use (built once per process)."""
     t = _TREES.get(i)
     if t is None:
         t = _TREES[i] = cKDTree(_CLOUDS[i])
@@ -69,14 +70,14 @@ def _tree(i: int) -> cKDTree:
 
 
 def _cd_chunk(pairs):
-    return [chamfer_trees(_CLOUDS[i], _CLOUDS[j], _tree(i), _tree(j)) for i, j in pairs]
+    return [chamfer_trees(_CLOUDS[i], _CLOUDS[j], cloud_tree(i), cloud_tree(j)) for i, j in pairs]
 
 
 def _emd_chunk(pairs):
     return [emd_exact(_CLOUDS[i], _CLOUDS[j]) for i, j in pairs]
 
 
-class _Exact:
+class ExactDistances:
     """Exact distances for lists of pairs: the disk cache first, then a process pool."""
 
     def __init__(self, metric: str, clouds, config: BenchConfig):
@@ -131,10 +132,10 @@ class _Exact:
 
 
 def _set_metrics(metric: str, clouds, n_ref: int, n_gen: int, config: BenchConfig) -> tuple[dict, dict]:
-    with _Exact(metric, clouds, config) as exact:
+    with ExactDistances(metric, clouds, config) as exact:
         if config.prune:
             if metric == "cd":
-                bound = VoxelCDBound(clouds, [_tree(i) for i in range(len(clouds))])
+                bound = VoxelCDBound(clouds, [cloud_tree(i) for i in range(len(clouds))])
             else:
                 bound = ProjectionEMDBound(clouds)
             nb, _ = pruned_neighbours(n_ref, n_gen, bound.row, exact, progress=config.progress, desc=f"exact {metric.upper()}")

@@ -10,7 +10,7 @@ from typing import Sequence
 import numpy as np
 
 from .bounds import VoxelCDBound
-from .evaluate import BenchConfig, _Exact, _tree, point_clouds
+from .evaluate import BenchConfig, ExactDistances, cloud_tree, point_clouds
 from .search import pruned_knn
 
 __all__ = ["novelty", "novelty_figures"]
@@ -28,8 +28,8 @@ def novelty(samples: Sequence, train: Sequence, config: BenchConfig = BenchConfi
     """
     clouds = point_clouds(list(train) + list(samples), config)
     n_t = len(train)
-    with _Exact("cd", clouds, config) as exact:
-        bound = VoxelCDBound(clouds, [_tree(i) for i in range(len(clouds))])
+    with ExactDistances("cd", clouds, config) as exact:
+        bound = VoxelCDBound(clouds, [cloud_tree(i) for i in range(len(clouds))])
         found = pruned_knn(np.arange(n_t, len(clouds)), np.arange(n_t), k, bound.row, exact,
                            progress=config.progress, desc="novelty CD")
     return {

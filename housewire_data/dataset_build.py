@@ -18,7 +18,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 
 from . import __version__
 from .build import BuildParams, build_house
@@ -34,7 +33,7 @@ from .format import (
 )
 from .plan_check import plan_files
 from .rplan import read_plan
-from .split import split_by_hash, split_by_order
+from .split import split_by_hash, split_by_order, train_test
 
 __all__ = ["DatasetOptions", "build_one", "build_dataset"]
 
@@ -161,7 +160,7 @@ def build_dataset(
     houses = HouseSet.concat(sets)
     ids = houses.source
     is_test = split_by_order(ids, options.test_fraction) if options.split_by_order else split_by_hash(ids, params.seed, options.test_fraction)
-    splits = {"train": houses.select(np.flatnonzero(~is_test)), "test": houses.select(np.flatnonzero(is_test))}
+    splits = train_test(houses, is_test)
     parameters = {
         **params.to_dict(),
         "split": "by-order" if options.split_by_order else "hash",

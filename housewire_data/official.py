@@ -9,7 +9,7 @@ import numpy as np
 from .components import house_from_published_order
 from .errors import FormatError
 from .format import DroppedInput, HouseSet, official_files, read_dataset, read_official_file, write_dataset, write_official_file
-from .split import split_by_order
+from .split import split_by_order, train_test
 from .validate import check_geometry, check_published_order
 
 __all__ = ["source_from_name", "official_name", "import_official", "export_official"]
@@ -59,14 +59,11 @@ def import_official(directory: str | Path, out: str | Path, split: str = "by-ord
             dropped.append(DroppedInput(str(f), "; ".join(problems)))
             continue
         houses.append(house_from_published_order(v, ls, source_from_name(f)))
+    packed = HouseSet.from_houses(houses)
     if split == "by-order":
-        is_test = split_by_order(np.array([h.source if h.source >= 0 else i for i, h in enumerate(houses)]))
-        splits = {
-            "train": HouseSet.from_houses(h for h, t in zip(houses, is_test) if not t),
-            "test": HouseSet.from_houses(h for h, t in zip(houses, is_test) if t),
-        }
+        splits = train_test(packed, split_by_order(np.array([h.source if h.source >= 0 else i for i, h in enumerate(houses)])))
     else:
-        splits = {split: HouseSet.from_houses(houses)}
+        splits = {split: packed}
     write_dataset(out, splits, parameters={"imported_from": str(directory), "split": split}, dropped=dropped)
     return len(houses), dropped
 

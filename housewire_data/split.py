@@ -6,7 +6,9 @@ import hashlib
 
 import numpy as np
 
-__all__ = ["split_by_hash", "split_by_order", "TEST_FRACTION"]
+from .format import HouseSet
+
+__all__ = ["split_by_hash", "split_by_order", "train_test", "TEST_FRACTION"]
 
 #: The paper's 9:1 split.
 TEST_FRACTION = 0.1
@@ -50,3 +52,9 @@ def split_by_order(ids: np.ndarray, test_fraction: float = TEST_FRACTION) -> np.
     rank = np.empty(len(ids), dtype=np.int64)
     rank[np.argsort(ids, kind="stable")] = np.arange(len(ids))
     return rank >= n_train
+
+
+def train_test(houses: HouseSet, is_test: np.ndarray) -> dict[str, HouseSet]:
+    """``{"train": ..., "test": ...}`` from a per-house test mask, order kept."""
+    is_test = np.asarray(is_test, dtype=bool)
+    return {"train": houses.select(np.flatnonzero(~is_test)), "test": houses.select(np.flatnonzero(is_test))}
