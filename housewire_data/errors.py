@@ -16,6 +16,7 @@ __all__ = [
     "PlanError",
     "GeometryError",
     "ReadError",
+    "UsageError",
 ]
 
 
@@ -41,3 +42,8 @@ class GeometryError(HousewireError, ValueError):
 
 class ReadError(HousewireError, OSError):
     """A file is missing, unreadable or truncated."""
+
+
+class UsageError(HousewireError, ValueError):
+    """Options or settings that cannot work together (a bad config key, a
+    checkpoint of the wrong kind)."""

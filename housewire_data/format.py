@@ -37,6 +37,7 @@ from .errors import FormatError, ReadError, VersionError
 __all__ = [
     "FORMAT_NAME",
     "FORMAT_VERSION",
+    "SAMPLES_FORMAT",
     "SEMANTIC_EXTERIOR",
     "SEMANTIC_ROOM",
     "SEMANTIC_ROOF",
@@ -68,6 +69,8 @@ __all__ = [
 
 FORMAT_NAME = "housewire"
 FORMAT_VERSION = "1.0"
+# the "format" of the manifest.json that ``hwire sample`` writes beside its houses
+SAMPLES_FORMAT = "housewire-samples"
 
 SEMANTIC_EXTERIOR = 0
 SEMANTIC_ROOM = 1

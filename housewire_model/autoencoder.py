@@ -1,0 +1,120 @@
+"""The segment autoencoder: graph encoder, per-vertex residual quantizer,
+segment decoder; trained with a blurred cross-entropy on coordinate bins
+plus the quantizer's auxiliary loss."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from .config import AutoencoderConfig
+from .data import SegmentBatch
+from .decoder import SegmentDecoder
+from .encoder import GraphEncoder
+from .quantizer import VertexQuantizer
+
+__all__ = ["AutoencoderOutput", "SegmentAutoencoder", "blurred_cross_entropy", "segment_tokens", "tokens_to_indices"]
+
+
+@dataclass
+class AutoencoderOutput:
+    loss: torch.Tensor  # scalar: ce + aux_weight * aux
+    ce: torch.Tensor
+    aux: torch.Tensor
+    logits: torch.Tensor  # (B, L, 6, n_bins)
+    indices: torch.Tensor  # (B, L, 2, Q)
+
+
+def blurred_cross_entropy(logits: torch.Tensor, target: torch.Tensor, mask: torch.Tensor, sigma: float) -> torch.Tensor:
+    """Mean over real segments and coordinates of ``-sum_k w_k log p_k``, with
+    ``w`` a Gaussian of ``sigma`` bins around the target bin, normalized.
+
+    logits (B, L, 6, n), target (B, L, 6) int64, mask (B, L) bool.
+    """
+    n = logits.shape[-1]
+    k = torch.arange(n, device=logits.device, dtype=logits.dtype)
+    w = torch.exp(-((k - target[..., None].to(logits.dtype)) ** 2) / (2 * sigma**2)) if sigma > 0 else F.one_hot(target, n).to(logits.dtype)
+    w = w / w.sum(-1, keepdim=True)
+    nll = -(w * F.log_softmax(logits.float(), dim=-1)).sum(-1)  # (B, L, 6)
+    m = mask[..., None].expand_as(nll).to(nll.dtype)
+    return (nll * m).sum() / m.sum().clamp(min=1.0)
+
+
+def segment_tokens(indices: torch.Tensor) -> torch.Tensor:
+    """Per-endpoint code indices (B, L, 2, Q) to transformer tokens (B, L, 2Q):
+    ``[v0 level 0, v0 level 1, v1 level 0, v1 level 1]`` for Q = 2."""
+    return indices.reshape(*indices.shape[:2], -1)
+
+
+def tokens_to_indices(tokens: torch.Tensor, num_quantizers: int) -> torch.Tensor:
+    """The inverse of :func:`segment_tokens`: (B, L, 2Q) to (B, L, 2, Q)."""
+    return tokens.reshape(*tokens.shape[:2], 2, num_quantizers)
+
+
+class SegmentAutoencoder(nn.Module):
+    """Parameters
+    ----------
+    cfg : AutoencoderConfig
+    """
+
+    def __init__(self, cfg: AutoencoderConfig):
+        super().__init__()
+        self.cfg = cfg
+        self.encoder = GraphEncoder(cfg)
+        self.quantizer = VertexQuantizer(cfg)
+        self.decoder = SegmentDecoder(cfg)
+
+    @property
+    def codebook_size(self) -> int:
+        return self.cfg.codebook_size
+
+    def encode(self, batch: SegmentBatch):
+        """codes (B, L, 2, dim), indices (B, L, 2, Q), aux loss."""
+        x = self.encoder(batch)
+        return self.quantizer(x, batch.vertex_index, batch.mask, batch.n_vertices)
+
+    def decode(self, codes: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+        """Logits (B, L, 6, n_bins)."""
+        return self.decoder(codes, mask)
+
+    def forward(self, batch: SegmentBatch) -> AutoencoderOutput:
+        codes, indices, aux = self.encode(batch)
+        logits = self.decode(codes, batch.mask)
+        ce = blurred_cross_entropy(logits, batch.bins, batch.mask, self.cfg.blur_sigma)
+        return AutoencoderOutput(ce + self.cfg.aux_weight * aux, ce, aux, logits, indices)
+
+    @torch.no_grad()
+    def tokens(self, batch: SegmentBatch) -> torch.Tensor:
+        """Transformer tokens of a batch (B, L, 2Q); padding rows are 0."""
+        _, indices, _ = self.encode(batch)
+        return segment_tokens(indices)
+
+    @torch.no_grad()
+    def decode_tokens(self, tokens: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+        """Tokens (B, L, 2Q) to coordinate bins (B, L, 6) int64 (the argmax)."""
+        idx = tokens_to_indices(tokens.clamp(0, self.codebook_size - 1), self.cfg.num_quantizers)
+        codes = self.quantizer.codes_from_indices(idx) * mask[..., None, None]
+        return self.decode(codes, mask).argmax(-1)
+
+
+def reconstruction_metrics(out: AutoencoderOutput, batch: SegmentBatch, codebook_size: int) -> dict[str, float]:
+    """Exact-bin accuracy (fraction of coordinates whose argmax bin is the
+    target), mean vertex error (mean Euclidean distance between bin-centre
+    endpoints and the true endpoints, normalized units), and codebook usage
+    (distinct codes used in the batch over the codebook size, mean over
+    quantizer levels)."""
+    m = batch.mask
+    pred = out.logits.argmax(-1)
+    exact = (pred == batch.bins)[m].float().mean().item()
+    n = out.logits.shape[-1]
+    centres = -1.0 + (pred.float() + 0.5) * 2.0 / n
+    err = (centres - batch.coords).reshape(*m.shape, 2, 3).norm(dim=-1)[m].mean().item()
+    idx = out.indices[m]  # (S, 2, Q)
+    usage = sum(idx[..., q].unique().numel() for q in range(idx.shape[-1])) / (idx.shape[-1] * codebook_size)
+    return {"exact_bins": exact, "vertex_error": err, "codebook_usage": usage}
+
+
+__all__.append("reconstruction_metrics")

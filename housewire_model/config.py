@@ -1,0 +1,249 @@
+"""The reference model's configuration: dataclasses with presets.
+
+``tiny`` trains on a CPU in minutes (tests, the demo); ``paper`` has the sizes
+of the published model (reference-model-notes.md). Either can be overridden
+from a TOML or YAML file (the same nesting as :meth:`ModelConfig.to_dict`)
+and from ``key=value`` options with dotted keys (``autoencoder.dim=128``).
+The full config is stored in every checkpoint.
+
+Ablations of the paper's Table 5 are switches:
+
+* ``autoencoder.encoder_attention = false``: no local attention in the encoder;
+* ``autoencoder.quantizer = "vq"``: residual VQ instead of residual LFQ;
+* ``transformer.coarse_to_fine = false``: one flat transformer over the tokens;
+* the z-y-x order is a dataset built with ``hwire build-dataset --order zyx``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping
+
+from housewire_data.errors import UsageError
+
+__all__ = [
+    "AutoencoderConfig",
+    "TransformerConfig",
+    "TrainConfig",
+    "ModelConfig",
+    "PRESETS",
+    "preset",
+    "load_config",
+    "apply_overrides",
+]
+
+
+@dataclass
+class AutoencoderConfig:
+    n_bins: int = 128  # coordinate quantization (features and logits)
+    coord_emb: int = 64  # per endpoint coordinate
+    length_emb: int = 16
+    direction_emb: int = 64  # per direction component
+    midpoint_emb: int = 16  # per midpoint coordinate
+    angle_emb: int = 16
+    dim: int = 192  # feature projection, codes, decoder width
+    sage_dims: tuple[int, ...] = (64, 128, 256, 256, 384)  # SAGEConv layers
+    encoder_attention: bool = True  # ablation: False drops the encoder's local attention
+    encoder_attn_depth: int = 4
+    decoder_attn_depth: int = 2  # the paper's text (its config has 8)
+    attn_window: int = 64
+    attn_heads: int = 8
+    attn_dim_head: int = 32
+    quantizer: str = "lfq"  # "lfq" residual lookup-free, "vq" residual VQ (ablation)
+    codebook_size: int = 8192
+    num_quantizers: int = 2
+    commitment_weight: float = 1.0  # must be 1: 0 collapses the codebook (notes)
+    entropy_weight: float = 0.1
+    aux_weight: float = 0.1  # total loss = CE + aux_weight * quantizer loss
+    resnet_blocks: int = 16  # squeeze-excitation 1D ResNet blocks of the decoder
+    conv_kernel: int = 7
+    blur_sigma: float = 0.4  # Gaussian-blurred one-hot target, in bins
+
+
+@dataclass
+class TransformerConfig:
+    coarse_to_fine: bool = True  # ablation: False is one flat transformer over all tokens
+    dim: int = 512
+    coarse_depth: int = 12
+    fine_depth: int = 2
+    heads: int = 16
+    dim_head: int = 64
+    num_mem_kv: int = 4
+    coarse_gateloop: int = 2
+    fine_gateloop: int = 2
+    max_segments: int = 400  # sequences hold this many segments plus the end token
+
+
+@dataclass
+class TrainConfig:
+    batch_size: int = 8
+    lr: float = 1e-4
+    betas: tuple[float, float] = (0.9, 0.99)
+    weight_decay: float = 0.0
+    warmup_steps: int = 500
+    steps: int = 100_000
+    grad_clip: float = 1.0
+    ema_decay: float = 0.999  # autoencoder only
+    checkpoint_every: int = 1000
+    log_every: int = 10
+    augment: bool = True  # rotations, mirror, scale, shift (housewire_data.augment)
+    seed: int = 0
+
+
+@dataclass
+class ModelConfig:
+    name: str = "paper"
+    autoencoder: AutoencoderConfig = field(default_factory=AutoencoderConfig)
+    transformer: TransformerConfig = field(default_factory=TransformerConfig)
+    train_autoencoder: TrainConfig = field(default_factory=TrainConfig)
+    train_transformer: TrainConfig = field(default_factory=lambda: TrainConfig(grad_clip=0.5))
+
+    def to_dict(self) -> dict[str, Any]:
+        return json.loads(json.dumps(dataclasses.asdict(self)))
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "ModelConfig":
+        cfg = cls()
+        _update(cfg, d, "")
+        return cfg
+
+
+def _tiny() -> ModelConfig:
+    return ModelConfig(
+        name="tiny",
+        autoencoder=AutoencoderConfig(
+            coord_emb=32, length_emb=8, direction_emb=16, midpoint_emb=8, angle_emb=8, dim=128,
+            sage_dims=(64, 128), encoder_attn_depth=1, decoder_attn_depth=1, attn_window=32,
+            attn_heads=4, attn_dim_head=32, codebook_size=1024, resnet_blocks=2,
+        ),
+        transformer=TransformerConfig(
+            dim=128, coarse_depth=4, fine_depth=1, heads=4, dim_head=32, coarse_gateloop=1, fine_gateloop=0,
+        ),
+        train_autoencoder=TrainConfig(lr=2e-3, warmup_steps=50, steps=2000, ema_decay=0.99,
+                                      checkpoint_every=200, batch_size=8),
+        train_transformer=TrainConfig(lr=1e-3, warmup_steps=50, steps=2000, grad_clip=0.5,
+                                      checkpoint_every=200, batch_size=8),
+    )
+
+
+PRESETS = {"paper": ModelConfig, "tiny": _tiny}
+
+
+def preset(name: str) -> ModelConfig:
+    """A preset by name (``tiny`` or ``paper``)."""
+    if name not in PRESETS:
+        raise UsageError(f"unknown config preset {name!r} (known: {', '.join(PRESETS)})")
+    return PRESETS[name]()
+
+
+def _coerce(value: Any, like: Any, key: str) -> Any:
+    if isinstance(like, bool):
+        if isinstance(value, str):
+            if value.lower() in ("1", "true", "yes", "on"):
+                return True
+            if value.lower() in ("0", "false", "no", "off"):
+                return False
+            raise UsageError(f"config {key}: expected true or false, got {value!r}")
+        return bool(value)
+    if isinstance(like, tuple):
+        if isinstance(value, str):
+            value = [v for v in value.strip("()[] ").split(",") if v.strip()]
+        items = list(value)
+        kind = type(like[0]) if like else float
+        return tuple(_coerce(v, kind(0), key) for v in items)
+    try:
+        if isinstance(like, int):
+            f = float(value)
+            if f != int(f):
+                raise ValueError
+            return int(f)
+        if isinstance(like, float):
+            return float(value)
+    except (TypeError, ValueError):
+        raise UsageError(f"config {key}: expected a {type(like).__name__}, got {value!r}") from None
+    return str(value)
+
+
+def _update(obj: Any, d: Mapping[str, Any], prefix: str) -> None:
+    names = {f.name for f in dataclasses.fields(obj)}
+    for k, v in d.items():
+        key = f"{prefix}{k}"
+        if k not in names:
+            raise UsageError(f"unknown config key {key!r} (known: {', '.join(sorted(names))})")
+        cur = getattr(obj, k)
+        if dataclasses.is_dataclass(cur):
+            if not isinstance(v, Mapping):
+                raise UsageError(f"config {key}: expected a table of settings")
+            _update(cur, v, key + ".")
+        else:
+            setattr(obj, k, _coerce(v, cur, key))
+
+
+def apply_overrides(cfg: ModelConfig, overrides: Mapping[str, Any] | list[str]) -> ModelConfig:
+    """Set dotted keys (``{"autoencoder.dim": 128}`` or ``["autoencoder.dim=128"]``)."""
+    if not isinstance(overrides, Mapping):
+        pairs = {}
+        for item in overrides:
+            if "=" not in item:
+                raise UsageError(f"config override {item!r}: expected KEY=VALUE")
+            k, v = item.split("=", 1)
+            pairs[k.strip()] = v.strip()
+        overrides = pairs
+    for key, value in overrides.items():
+        nested: dict[str, Any] = {}
+        cur = nested
+        parts = key.split(".")
+        for p in parts[:-1]:
+            cur = cur.setdefault(p, {})
+        cur[parts[-1]] = value
+        _update(cfg, nested, "")
+    return cfg
+
+
+def load_config(spec: str | Path = "tiny", overrides: Mapping[str, Any] | list[str] = ()) -> ModelConfig:
+    """A preset name or a TOML/YAML file, then overrides.
+
+    A file may name its base preset with ``preset = "tiny"`` (default ``paper``).
+    """
+    spec = str(spec)
+    if spec in PRESETS:
+        cfg = preset(spec)
+    else:
+        path = Path(spec)
+        if not path.is_file():
+            raise UsageError(f"{path}: no such config file and no preset of that name (presets: {', '.join(PRESETS)})")
+        d = _read_config_file(path)
+        base = d.pop("preset", "paper")
+        cfg = preset(base)
+        try:
+            _update(cfg, d, "")
+        except UsageError as e:
+            raise UsageError(f"{path}: {e}") from None
+    return apply_overrides(cfg, overrides)
+
+
+def _read_config_file(path: Path) -> dict[str, Any]:
+    text = path.read_text()
+    if path.suffix == ".toml":
+        import tomllib
+
+        try:
+            return tomllib.loads(text)
+        except tomllib.TOMLDecodeError as e:
+            raise UsageError(f"{path}: not valid TOML ({e})") from None
+    if path.suffix in (".yaml", ".yml"):
+        try:
+            import yaml
+        except ImportError:
+            raise UsageError(f"{path}: YAML configs need PyYAML (pip install pyyaml), or use TOML") from None
+        try:
+            d = yaml.safe_load(text)
+        except yaml.YAMLError as e:
+            raise UsageError(f"{path}: not valid YAML ({e})") from None
+        if not isinstance(d, dict):
+            raise UsageError(f"{path}: expected a mapping of settings")
+        return d
+    raise UsageError(f"{path}: config files are .toml, .yaml or .yml")

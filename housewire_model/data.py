@@ -1,0 +1,164 @@
+"""Training data: houses of a format v1 dataset as padded batches of segment
+features with their segment graph.
+
+Batches are a pure function of ``(seed, step)``: the house at global position
+``p = step * batch * world + rank * batch + j`` is ``perm(epoch)[p % N]`` with
+``epoch = p // N`` and ``perm`` drawn from ``default_rng([seed, epoch])``;
+its augmentation is drawn from ``default_rng([seed, epoch, index])``. So a
+resumed run sees exactly the batches an uninterrupted one would.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from housewire_data.augment import AugmentParams, augment_house
+from housewire_data.format import House, HouseSet, read_dataset
+
+from .features import segment_features
+
+if TYPE_CHECKING:
+    import torch
+
+__all__ = ["SegmentBatch", "collate", "HouseLoader", "load_training_houses"]
+
+
+@dataclass
+class SegmentBatch:
+    """Padded features of B houses of at most L segments (torch tensors).
+
+    Attributes
+    ----------
+    bins : (B, L, 6) int64
+        Quantized endpoint coordinates, the reconstruction target.
+    coords : (B, L, 6) float32
+    length : (B, L) float32
+    direction : (B, L, 3) float32
+    midpoint : (B, L, 3) float32
+    angle : (B, L) float32
+    mask : (B, L) bool
+        Real segments (True) and padding (False).
+    vertex_index : (B, L, 2) int64
+        Each endpoint's vertex, numbered across the batch (padding: 0).
+    n_vertices : int
+        Vertices in the batch.
+    edge_index : (2, E) int64
+        The segment graph over flattened positions ``b * L + i``.
+    """
+
+    bins: "torch.Tensor"
+    coords: "torch.Tensor"
+    length: "torch.Tensor"
+    direction: "torch.Tensor"
+    midpoint: "torch.Tensor"
+    angle: "torch.Tensor"
+    mask: "torch.Tensor"
+    vertex_index: "torch.Tensor"
+    n_vertices: int
+    edge_index: "torch.Tensor"
+
+    def to(self, device) -> "SegmentBatch":
+        moved = {}
+        for f in fields(self):
+            v = getattr(self, f.name)
+            moved[f.name] = v.to(device) if hasattr(v, "to") else v
+        return SegmentBatch(**moved)
+
+
+def collate(houses: list[House], n_bins: int = 128) -> SegmentBatch:
+    """Features of houses, padded to the longest."""
+    import torch
+
+    B = len(houses)
+    L = max(len(h.lines) for h in houses)
+    out = {
+        "bins": np.zeros((B, L, 6), np.int64),
+        "coords": np.zeros((B, L, 6), np.float32),
+        "length": np.zeros((B, L), np.float32),
+        "direction": np.zeros((B, L, 3), np.float32),
+        "midpoint": np.zeros((B, L, 3), np.float32),
+        "angle": np.zeros((B, L), np.float32),
+        "mask": np.zeros((B, L), bool),
+        "vertex_index": np.zeros((B, L, 2), np.int64),
+    }
+    edges = []
+    nv = 0
+    for b, h in enumerate(houses):
+        f = segment_features(h.vertices, h.lines, n_bins)
+        n = len(h.lines)
+        for k in ("bins", "coords", "length", "direction", "midpoint", "angle"):
+            out[k][b, :n] = f[k]
+        out["mask"][b, :n] = True
+        out["vertex_index"][b, :n] = np.asarray(h.lines, np.int64) + nv
+        nv += len(h.vertices)
+        edges.append(f["graph"] + b * L)
+    tensors = {k: torch.from_numpy(v) for k, v in out.items()}
+    return SegmentBatch(n_vertices=nv, edge_index=torch.from_numpy(np.concatenate(edges, axis=1)), **tensors)
+
+
+def load_training_houses(dataset: str | Path, split: str = "train", max_segments: int = 400) -> tuple[HouseSet, int]:
+    """The houses of one split with at most ``max_segments`` segments, and how
+    many longer ones were left out."""
+    hs = read_dataset(dataset, split=split)
+    counts = np.diff(hs.line_offsets)
+    keep = np.flatnonzero(counts <= max_segments)
+    return (hs if len(keep) == len(hs) else hs.select(keep.tolist())), int(len(hs) - len(keep))
+
+
+class HouseLoader:
+    """Deterministic batches of a house set (see the module docstring).
+
+    Parameters
+    ----------
+    houses : HouseSet
+    batch_size : int
+        Per process.
+    seed : int
+    augment : AugmentParams or None
+        None trains on the stored houses as they are.
+    rank, world : int
+        This process's share under DDP.
+    """
+
+    def __init__(self, houses: HouseSet, batch_size: int, seed: int = 0, augment: AugmentParams | None = AugmentParams(),
+                 rank: int = 0, world: int = 1, n_bins: int = 128):
+        if len(houses) == 0:
+            raise ValueError("no houses to train on")
+        self.houses = houses
+        self.batch_size = batch_size
+        self.seed = seed
+        self.augment = augment
+        self.rank, self.world = rank, world
+        self.n_bins = n_bins
+        self._perm: dict[int, np.ndarray] = {}
+
+    def indices(self, step: int) -> list[tuple[int, int]]:
+        """(epoch, house index) of each house of this process's batch at ``step``."""
+        n = len(self.houses)
+        start = (step * self.world + self.rank) * self.batch_size
+        out = []
+        for p in range(start, start + self.batch_size):
+            epoch = p // n
+            if epoch not in self._perm:
+                if len(self._perm) > 4:
+                    self._perm.clear()
+                self._perm[epoch] = np.random.default_rng([self.seed, epoch]).permutation(n)
+            out.append((epoch, int(self._perm[epoch][p % n])))
+        return out
+
+    def houses_at(self, step: int) -> list[House]:
+        out = []
+        order = self.houses.segment_order
+        for epoch, i in self.indices(step):
+            h = self.houses[i]
+            if self.augment is not None:
+                h = augment_house(h, np.random.default_rng([self.seed, epoch, i]), self.augment, order)
+            out.append(h)
+        return out
+
+    def batch(self, step: int) -> SegmentBatch:
+        return collate(self.houses_at(step), self.n_bins)

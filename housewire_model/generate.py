@@ -1,0 +1,185 @@
+"""``hwire sample``: houses from a transformer checkpoint, written in the
+published layout (``OUT/00000.npz`` ...) and as a format v1 dataset
+(``OUT/v1/``, split ``samples``), with ``OUT/manifest.json`` naming the
+checkpoint, its config, the seed and the training dataset (so that ``hwire
+bench OUT`` finds its reference).
+
+A sequence that decodes to no valid house is reported in the manifest's
+``invalid`` list with the reason and never written.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from housewire_data.components import house_from_published_order
+from housewire_data.errors import UsageError
+from housewire_data.format import (
+    FORMAT_VERSION,
+    SAMPLES_FORMAT,
+    House,
+    HouseSet,
+    atomic_write_bytes,
+    is_shard_file,
+    read_official_file,
+    read_shard,
+    write_dataset,
+    write_official_file,
+)
+from housewire_data.order import apply_order
+
+from .checkpoint import build_models, load_checkpoint
+from .decode import Decoded, segments_to_house
+from .features import dequantize
+
+__all__ = ["SampleReport", "decode_sequences", "prefix_tokens", "sample_houses", "SAMPLES_FORMAT"]
+
+
+@dataclass
+class SampleReport:
+    out: Path
+    written: int
+    invalid: list[dict[str, Any]] = field(default_factory=list)
+    seconds: float = 0.0
+
+
+def decode_sequences(ae, sequences: list[np.ndarray], order: str = "semantic", device="cpu") -> list[Decoded]:
+    """Token sequences (S_i, 4) to houses, through the autoencoder's decoder."""
+    import torch
+
+    out = []
+    for seq in sequences:
+        if len(seq) == 0:
+            out.append(Decoded(None, "the sequence ended before its first segment"))
+            continue
+        tokens = torch.as_tensor(seq, dtype=torch.long, device=device)[None]
+        mask = torch.ones(1, len(seq), dtype=torch.bool, device=device)
+        bins = ae.decode_tokens(tokens, mask)[0].cpu().numpy()
+        out.append(segments_to_house(dequantize(bins, ae.cfg.n_bins), order))
+    return out
+
+
+def _read_house(path: Path) -> House:
+    if not path.is_file():
+        raise UsageError(f"{path}: no such house file")
+    if is_shard_file(path):
+        hs = read_shard(path)
+        if len(hs) != 1:
+            raise UsageError(f"{path}: holds {len(hs)} houses; --prefix takes a file of one house")
+        return hs[0]
+    v, l = read_official_file(path)
+    return house_from_published_order(v, l)
+
+
+def prefix_tokens(ae, house: House, keep: str, order: str = "semantic", device="cpu") -> np.ndarray:
+    """The first tokens of a house: ``keep`` is ``"exterior"`` (its exterior
+    component) or a number of segments. Returns (P, 4) int64."""
+    import torch
+
+    from .autoencoder import segment_tokens
+    from .data import collate
+
+    house = apply_order(house, order)
+    n = len(house.lines)
+    if keep == "exterior":
+        k = int(np.count_nonzero(house.component == house.component[0])) if n else 0
+    else:
+        try:
+            k = int(keep)
+        except ValueError:
+            raise UsageError(f"--keep {keep!r}: expected 'exterior' or a number of segments") from None
+        if not 0 < k <= n:
+            raise UsageError(f"--keep {k}: the prefix house has {n} segments")
+    batch = collate([house], ae.cfg.n_bins).to(device)
+    with torch.no_grad():
+        _, idx, _ = ae.encode(batch)
+    return segment_tokens(idx)[0, :k].cpu().numpy().astype(np.int64)
+
+
+def sample_houses(
+    checkpoint: str | Path,
+    n: int,
+    out: str | Path,
+    temperature: float = 1.0,
+    top_k: int | None = None,
+    seed: int = 0,
+    batch: int = 16,
+    device: str | None = None,
+    prefix: str | Path | None = None,
+    keep: str = "exterior",
+    max_segments: int | None = None,
+    cache: bool = True,
+    progress: bool = True,
+) -> SampleReport:
+    """Sample ``n`` houses into ``out`` (see the module docstring).
+
+    Sequence ``i`` of batch ``k`` is drawn from a generator seeded with
+    ``(seed, k)``: the same checkpoint, seed and batch size give the same
+    houses. ``top_k`` None keeps 10 % of the vocabulary (the paper's filter).
+    """
+    import time
+
+    import torch
+    from tqdm.auto import tqdm
+
+    from .sampling import default_top_k, sample_tokens
+
+    t0 = time.perf_counter()
+    checkpoint = Path(checkpoint)
+    ck = load_checkpoint(checkpoint, kind="transformer")
+    device = device or ("cuda" if torch.cuda.is_available() else "cpu")
+    cfg, ae, tf = build_models(ck, device)
+    order = ck.get("segment_order", "semantic")
+    top_k = default_top_k(tf.vocab) if top_k is None else top_k
+    pre = None
+    if prefix is not None:
+        pre = prefix_tokens(ae, _read_house(Path(prefix)), keep, order, device)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    houses: list[House] = []
+    invalid: list[dict[str, Any]] = []
+    bar = tqdm(total=n, desc="sample", unit="house", disable=not progress)
+    k = 0
+    while len(houses) + len(invalid) < n:
+        b = min(batch, n - len(houses) - len(invalid))
+        g = torch.Generator(device=device).manual_seed(int(np.random.SeedSequence([seed, k]).generate_state(1)[0]))
+        seqs = sample_tokens(tf, b, g, temperature, top_k, max_segments, prefix=pre, cache=cache, device=device)
+        for i, d in enumerate(decode_sequences(ae, seqs, order, device)):
+            index = len(houses) + len(invalid)
+            if d.house is None:
+                invalid.append({"index": index, "batch": k, "row": i, "segments": int(len(seqs[i])), "reason": d.problem})
+            else:
+                write_official_file(out / f"{index:05d}.npz", d.house.vertices, d.house.lines)
+                houses.append(d.house)
+            bar.update(1)
+        k += 1
+    bar.close()
+    write_dataset(out / "v1", {"samples": HouseSet.from_houses(houses, order)},
+                  parameters={"checkpoint": str(checkpoint.resolve()), "seed": seed})
+    manifest = {
+        "format": SAMPLES_FORMAT,
+        "format_version": FORMAT_VERSION,
+        "checkpoint": str(checkpoint.resolve()),
+        "step": int(ck["step"]),
+        "config": ck["config"],
+        "dataset": ck.get("dataset"),
+        "split": ck.get("split", "train"),
+        "seed": seed,
+        "temperature": temperature,
+        "top_k": top_k,
+        "batch": batch,
+        "prefix": str(prefix) if prefix is not None else None,
+        "keep": keep if prefix is not None else None,
+        "requested": n,
+        "written": len(houses),
+        "files": [f"{i:05d}.npz" for i in range(n) if i not in {d["index"] for d in invalid}],
+        "v1": "v1",
+        "invalid": invalid,
+    }
+    atomic_write_bytes(out / "manifest.json", (json.dumps(manifest, indent=2) + "\n").encode())
+    return SampleReport(out, len(houses), invalid, time.perf_counter() - t0)

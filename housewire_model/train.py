@@ -1,0 +1,367 @@
+"""Training of both stages: the autoencoder, then the transformer on the
+frozen EMA autoencoder.
+
+AdamW with linear warm-up then a cosine decay to a tenth of the peak rate,
+gradient clipping, an EMA of the autoencoder, bf16 autocast on CUDA. Batches
+are a function of ``(seed, step)`` (:class:`~housewire_model.data.HouseLoader`)
+and torch's generator is re-seeded from ``(seed, step)`` at every step, so
+``resume=True`` continues exactly: the next loss equals an uninterrupted
+run's. Checkpoints (``STAGE/last.pt``) are written atomically every
+``checkpoint_every`` steps and at the end; ``STAGE/log.csv`` gets a row every
+``log_every`` steps (and TensorBoard, when installed, the same scalars).
+
+Multi-GPU runs go through torch's DDP: start with ``torchrun --nproc_per_node
+N -m hwire train ...``; each process takes its share of every batch and rank
+0 writes the checkpoints and logs.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+from housewire_data.errors import UsageError
+from housewire_data.format import atomic_write_bytes
+
+from .checkpoint import load_checkpoint, save_checkpoint
+from .config import ModelConfig, TrainConfig
+
+__all__ = ["StageResult", "learning_rate", "train_autoencoder", "train_transformer", "train", "evaluate_autoencoder"]
+
+
+@dataclass
+class StageResult:
+    checkpoint: Path
+    step: int
+    last: dict[str, float] = field(default_factory=dict)  # the last logged values
+    seconds_per_step: float = float("nan")  # measured over this call's steps
+
+
+def learning_rate(step: int, t: TrainConfig) -> float:
+    """Linear warm-up to ``t.lr`` over ``warmup_steps``, then cosine to ``t.lr / 10`` at ``steps``."""
+    if step < t.warmup_steps:
+        return t.lr * (step + 1) / t.warmup_steps
+    p = min(1.0, (step - t.warmup_steps) / max(1, t.steps - t.warmup_steps))
+    return t.lr * (0.1 + 0.9 * 0.5 * (1.0 + math.cos(math.pi * p)))
+
+
+def _dist():
+    """(rank, world, local_rank) from torchrun's environment; initializes the process group."""
+    import torch
+    import torch.distributed as dist
+
+    world = int(os.environ.get("WORLD_SIZE", "1"))
+    if world <= 1:
+        return 0, 1, 0
+    if not dist.is_initialized():
+        dist.init_process_group("nccl" if torch.cuda.is_available() else "gloo")
+    return dist.get_rank(), world, int(os.environ.get("LOCAL_RANK", "0"))
+
+
+def _device(device: str | None, local_rank: int):
+    import torch
+
+    if device is None:
+        device = "cuda" if torch.cuda.is_available() else "cpu"
+    if device == "cuda" and torch.cuda.device_count() > 1:
+        device = f"cuda:{local_rank}"
+    if str(device).startswith("cuda") and not torch.cuda.is_available():
+        raise UsageError("--device cuda: no CUDA device is available here")
+    return torch.device(device)
+
+
+class _Log:
+    """The CSV log (and TensorBoard when installed), rank 0 only."""
+
+    def __init__(self, path: Path, start_step: int, enabled: bool):
+        self.path, self.enabled = path, enabled
+        self.rows: list[dict[str, Any]] = []
+        self.tb = None
+        if not enabled:
+            return
+        if path.exists() and start_step > 0:  # keep the rows before the resumed step
+            with open(path, newline="") as f:
+                self.rows = [r for r in csv.DictReader(f) if int(r["step"]) < start_step]
+        try:
+            from torch.utils.tensorboard import SummaryWriter
+
+            self.tb = SummaryWriter(str(path.parent / "tensorboard"))
+        except ImportError:
+            self.tb = None
+
+    def add(self, row: dict[str, Any]) -> None:
+        if not self.enabled:
+            return
+        self.rows.append(row)
+        if self.tb is not None:
+            for k, v in row.items():
+                if k != "step":
+                    self.tb.add_scalar(k, float(v), int(row["step"]))
+
+    def flush(self) -> None:
+        if not self.enabled or not self.rows:
+            return
+        keys = list(self.rows[-1].keys())
+        buf = io.StringIO()
+        w = csv.DictWriter(buf, fieldnames=keys, extrasaction="ignore")
+        w.writeheader()
+        w.writerows(self.rows)
+        atomic_write_bytes(self.path, buf.getvalue().encode())
+        if self.tb is not None:
+            self.tb.flush()
+
+
+def _loop(
+    *,
+    kind: str,
+    model,
+    ema,
+    step_fn: Callable[[Any, int], tuple[Any, dict[str, float]]],
+    tcfg: TrainConfig,
+    stage_dir: Path,
+    payload: Callable[[], dict[str, Any]],
+    resume_state: dict[str, Any] | None,
+    device,
+    world: int,
+    rank: int,
+    stop_at: int | None,
+    progress: bool,
+) -> StageResult:
+    import torch
+    from tqdm.auto import tqdm
+
+    opt = torch.optim.AdamW(model.parameters(), lr=tcfg.lr, betas=tuple(tcfg.betas), weight_decay=tcfg.weight_decay)
+    start = 0
+    if resume_state is not None:
+        opt.load_state_dict(resume_state["optimizer"])
+        start = int(resume_state["step"])
+    trainable = model
+    if world > 1:
+        from torch.nn.parallel import DistributedDataParallel
+
+        trainable = DistributedDataParallel(model, device_ids=[device.index] if device.type == "cuda" else None)
+    log = _Log(stage_dir / "log.csv", start, rank == 0)
+    end = tcfg.steps if stop_at is None else min(stop_at, tcfg.steps)
+    ckpt = stage_dir / "last.pt"
+
+    def save(step: int) -> None:
+        if rank != 0:
+            return
+        d = payload()
+        d.update(step=step, optimizer=opt.state_dict())
+        save_checkpoint(ckpt, d)
+        log.flush()
+
+    bar = tqdm(total=end, initial=start, desc=kind, unit="step", disable=not progress or rank != 0, dynamic_ncols=True)
+    last: dict[str, float] = {}
+    t0, n_timed = time.perf_counter(), 0
+    model.train()
+    for step in range(start, end):
+        torch.manual_seed(tcfg.seed * 1_000_003 + step)
+        lr = learning_rate(step, tcfg)
+        for g in opt.param_groups:
+            g["lr"] = lr
+        with torch.autocast("cuda", dtype=torch.bfloat16, enabled=device.type == "cuda"):
+            loss, values = step_fn(trainable, step)
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        if tcfg.grad_clip > 0:
+            torch.nn.utils.clip_grad_norm_(model.parameters(), tcfg.grad_clip)
+        opt.step()
+        if ema is not None:
+            ema.update()
+        n_timed += 1
+        last = {"step": step, "loss": float(loss.detach()), "lr": lr, **values}
+        if step % tcfg.log_every == 0 or step + 1 == end:
+            log.add({**last, "seconds": round(time.perf_counter() - t0, 3)})
+        bar.set_postfix({k: f"{v:.4g}" for k, v in last.items() if k in ("loss", "codebook_usage", "exact_bins", "accuracy")})
+        bar.update(1)
+        if (step + 1) % tcfg.checkpoint_every == 0 or step + 1 == end:
+            save(step + 1)
+    bar.close()
+    if start == end and rank == 0 and not ckpt.exists():
+        save(end)
+    spent = time.perf_counter() - t0
+    return StageResult(ckpt, end, last, spent / n_timed if n_timed else float("nan"))
+
+
+def _stage_dir(out: Path, name: str, resume: bool) -> tuple[Path, dict[str, Any] | None]:
+    d = Path(out) / name
+    ck = d / "last.pt"
+    if ck.exists() and not resume:
+        raise UsageError(f"{ck}: a checkpoint is already there; pass --resume to continue it, or choose another -o")
+    d.mkdir(parents=True, exist_ok=True)
+    return d, (load_checkpoint(ck, kind=name) if ck.exists() else None)
+
+
+def _loader(dataset: Path, cfg: ModelConfig, tcfg: TrainConfig, rank: int, world: int, split: str):
+    from housewire_data.augment import AugmentParams
+
+    from .data import HouseLoader, load_training_houses
+
+    houses, skipped = load_training_houses(dataset, split, cfg.transformer.max_segments)
+    loader = HouseLoader(houses, tcfg.batch_size, tcfg.seed, AugmentParams() if tcfg.augment else None, rank, world,
+                         cfg.autoencoder.n_bins)
+    return loader, skipped
+
+
+def train_autoencoder(dataset: str | Path, out: str | Path, cfg: ModelConfig, resume: bool = False, device=None,
+                      stop_at: int | None = None, progress: bool = True, split: str = "train") -> StageResult:
+    """Train the autoencoder on ``dataset``'s split into ``out/autoencoder/``.
+
+    ``stop_at`` ends the run early (at that step) without changing the
+    schedule, as an interruption would; ``resume`` continues it.
+    """
+    import torch
+    from ema_pytorch import EMA
+
+    from .autoencoder import SegmentAutoencoder, reconstruction_metrics
+
+    rank, world, local_rank = _dist()
+    device = _device(device, local_rank)
+    dataset = Path(dataset).resolve()
+    stage_dir, state = _stage_dir(Path(out), "autoencoder", resume)
+    if state is not None:
+        cfg = ModelConfig.from_dict(state["config"])
+    tcfg = cfg.train_autoencoder
+    torch.manual_seed(tcfg.seed)
+    model = SegmentAutoencoder(cfg.autoencoder).to(device)
+    ema = EMA(model, beta=tcfg.ema_decay, update_after_step=0, update_every=1, include_online_model=False)
+    if state is not None:
+        model.load_state_dict(state["model"])
+        ema.load_state_dict(state["ema_state"])
+    loader, skipped = _loader(dataset, cfg, tcfg, rank, world, split)
+    K = cfg.autoencoder.codebook_size
+
+    def step_fn(m, step):
+        batch = loader.batch(step).to(device)
+        out_ = m(batch)
+        return out_.loss, {"ce": float(out_.ce.detach()), "aux": float(out_.aux.detach()),
+                           **reconstruction_metrics(out_, batch, K)}
+
+    def payload():
+        return {"kind": "autoencoder", "config": cfg.to_dict(), "dataset": str(dataset), "split": split,
+                "segment_order": loader.houses.segment_order, "skipped_long": skipped, "model": model.state_dict(), "ema": ema.ema_model.state_dict(),
+                "ema_state": ema.state_dict()}
+
+    return _loop(kind="autoencoder", model=model, ema=ema, step_fn=step_fn, tcfg=tcfg, stage_dir=stage_dir,
+                 payload=payload, resume_state=state, device=device, world=world, rank=rank, stop_at=stop_at,
+                 progress=progress)
+
+
+def train_transformer(dataset: str | Path, out: str | Path, cfg: ModelConfig | None, autoencoder: str | Path,
+                      resume: bool = False, device=None, stop_at: int | None = None, progress: bool = True,
+                      split: str = "train") -> StageResult:
+    """Train the transformer on the tokens of the frozen EMA autoencoder
+    ``autoencoder`` (a checkpoint) into ``out/transformer/``. ``cfg`` None
+    takes the autoencoder checkpoint's config."""
+    import torch
+
+    from .autoencoder import SegmentAutoencoder
+    from .transformer import build_transformer
+
+    rank, world, local_rank = _dist()
+    device = _device(device, local_rank)
+    dataset = Path(dataset).resolve()
+    stage_dir, state = _stage_dir(Path(out), "transformer", resume)
+    if state is not None:
+        cfg = ModelConfig.from_dict(state["config"])
+        ae_blob = state["autoencoder"]
+    else:
+        ae_ck = load_checkpoint(autoencoder, kind="autoencoder")
+        ae_blob = {"config": ae_ck["config"], "state": ae_ck["ema"], "checkpoint": str(Path(autoencoder).resolve())}
+        if cfg is None:
+            cfg = ModelConfig.from_dict(ae_ck["config"])
+    ae_cfg = ModelConfig.from_dict(ae_blob["config"]).autoencoder
+    ae = SegmentAutoencoder(ae_cfg)
+    ae.load_state_dict(ae_blob["state"])
+    ae.to(device).eval().requires_grad_(False)
+    tcfg = cfg.train_transformer
+    torch.manual_seed(tcfg.seed)
+    model = build_transformer(cfg.transformer, ae_cfg.codebook_size).to(device)
+    if state is not None:
+        model.load_state_dict(state["model"])
+    loader, skipped = _loader(dataset, cfg, tcfg, rank, world, split)
+
+    def step_fn(m, step):
+        batch = loader.batch(step).to(device)
+        tokens = ae.tokens(batch)
+        out_ = m(tokens, batch.mask)
+        return out_.loss, {"accuracy": out_.accuracy}
+
+    def payload():
+        return {"kind": "transformer", "config": cfg.to_dict(), "dataset": str(dataset), "split": split,
+                "segment_order": loader.houses.segment_order, "skipped_long": skipped, "model": model.state_dict(),
+                "autoencoder": ae_blob}
+
+    return _loop(kind="transformer", model=model, ema=None, step_fn=step_fn, tcfg=tcfg, stage_dir=stage_dir,
+                 payload=payload, resume_state=state, device=device, world=world, rank=rank, stop_at=stop_at,
+                 progress=progress)
+
+
+def train(dataset: str | Path, out: str | Path, cfg: ModelConfig, resume: bool = False, device=None,
+          progress: bool = True) -> tuple[StageResult, StageResult]:
+    """Both stages: ``out/autoencoder/last.pt``, then ``out/transformer/last.pt``.
+    With ``resume``, a finished stage is kept and an unfinished one continued."""
+    out = Path(out)
+    ae_ck = out / "autoencoder" / "last.pt"
+    if resume and ae_ck.exists() and load_checkpoint(ae_ck)["step"] >= cfg.train_autoencoder.steps:
+        ae = StageResult(ae_ck, int(load_checkpoint(ae_ck)["step"]))
+    else:
+        ae = train_autoencoder(dataset, out, cfg, resume=resume, device=device, progress=progress)
+    tf = train_transformer(dataset, out, cfg, ae.checkpoint, resume=resume and (out / "transformer" / "last.pt").exists(),
+                           device=device, progress=progress)
+    return ae, tf
+
+
+def evaluate_autoencoder(checkpoint: str | Path, dataset: str | Path, split: str = "train", batch_size: int = 16,
+                         device="cpu", limit: int | None = None) -> dict[str, float]:
+    """Reconstruction of a split's stored (not augmented) houses by a checkpoint's
+    EMA autoencoder: exact-bin accuracy and mean vertex error over all
+    coordinates, and the share of each quantizer level's codebook used over
+    the whole split (mean over levels)."""
+    import torch
+
+    from .checkpoint import build_models
+    from .data import collate, load_training_houses
+
+    ck = load_checkpoint(checkpoint)
+    cfg, ae, _ = build_models(ck, device)
+    houses, _ = load_training_houses(dataset, split, cfg.transformer.max_segments)
+    n = len(houses) if limit is None else min(limit, len(houses))
+    exact = total = 0
+    err_sum = 0.0
+    n_end = 0
+    used: list[set] = [set() for _ in range(ae.cfg.num_quantizers)]
+    with torch.no_grad():
+        for s in range(0, n, batch_size):
+            batch = collate([houses[i] for i in range(s, min(n, s + batch_size))], ae.cfg.n_bins).to(device)
+            out = ae(batch)
+            m = batch.mask
+            pred = out.logits.argmax(-1)
+            exact += int((pred == batch.bins)[m].sum())
+            total += int(m.sum()) * 6
+            centres = -1.0 + (pred.float() + 0.5) * 2.0 / ae.cfg.n_bins
+            err = (centres - batch.coords).reshape(*m.shape, 2, 3).norm(dim=-1)[m]
+            err_sum += float(err.sum())
+            n_end += err.numel()
+            idx = out.indices[m]
+            for q in range(len(used)):
+                used[q].update(idx[..., q].unique().tolist())
+    K = ae.cfg.codebook_size
+    return {"houses": n, "exact_bins": exact / max(total, 1), "vertex_error": err_sum / max(n_end, 1),
+            "codebook_usage": sum(len(u) for u in used) / (len(used) * K)}
+
+
+def write_metrics(path: Path, metrics: dict[str, Any]) -> None:
+    atomic_write_bytes(path, (json.dumps(metrics, indent=2) + "\n").encode())
+
+
+__all__.append("write_metrics")

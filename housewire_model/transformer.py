@@ -1,0 +1,307 @@
+"""The coarse-to-fine transformer over autoencoder tokens (x-transformers).
+
+A house of S segments is ``4 S`` tokens, ``[v0 level 0, v0 level 1, v1 level
+0, v1 level 1]`` per segment, then one end token. Each token is embedded as
+token + quantizer level + endpoint (0/1); the coarse stage adds the segment's
+absolute position.
+
+* **Coarse**: each segment's 4 embeddings are concatenated and projected to
+  one token per segment, then gate-loop layers and a causal decoder with
+  memory key/values give ``c_s`` for each segment prefix ``0..s``.
+* **Fine**: group ``s`` reads ``[c_{s-1}, t0, t1, t2]`` of segment ``s``
+  (a learned start vector for ``s = 0``) and predicts ``t0 .. t3``; group
+  ``S`` predicts the end token at its first position. The end token is only
+  allowed at a group's first position.
+
+``coarse_to_fine = False`` (the ablation) is one flat causal decoder over the
+token sequence, with the same embeddings.
+
+Both expose the step API the sampler drives (:meth:`init_state`,
+:meth:`next_logits`, :meth:`push`), with and without a key/value cache.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from .config import TransformerConfig
+
+__all__ = ["TOKENS_PER_SEGMENT", "SequenceLoss", "CoarseToFineTransformer", "FlatTransformer", "build_transformer"]
+
+TOKENS_PER_SEGMENT = 4
+IGNORE = -100
+
+
+@dataclass
+class SequenceLoss:
+    loss: torch.Tensor
+    accuracy: float  # next-token accuracy over real targets
+
+
+@dataclass
+class StepState:
+    """The sampler's per-batch state."""
+
+    tokens: list[torch.Tensor] = field(default_factory=list)  # each (B,)
+    cache: object = None  # x-transformers LayerIntermediates
+    gate_caches: list = field(default_factory=list)
+    coarse_x: torch.Tensor | None = None  # (B, s, dim) gate-loop outputs so far
+    prev: torch.Tensor | None = None  # (B, dim) coarse output of the last complete segment
+    group: list[torch.Tensor] = field(default_factory=list)  # embeddings (B, dim) of the current group
+
+
+def _gateloops(n: int, dim: int) -> nn.ModuleList:
+    from gateloop_transformer import SimpleGateLoopLayer
+
+    return nn.ModuleList(SimpleGateLoopLayer(dim) for _ in range(n))
+
+
+def _decoder(cfg: TransformerConfig, depth: int, mem_kv: int):
+    from x_transformers import Decoder
+
+    return Decoder(dim=cfg.dim, depth=depth, heads=cfg.heads, attn_dim_head=cfg.dim_head,
+                   attn_num_mem_kv=mem_kv, ff_glu=True)
+
+
+class _Embeddings(nn.Module):
+    def __init__(self, cfg: TransformerConfig, vocab: int):
+        super().__init__()
+        d = cfg.dim
+        self.token = nn.Embedding(vocab, d)
+        self.level = nn.Embedding(2, d)
+        self.vertex = nn.Embedding(2, d)
+        self.position = nn.Embedding(cfg.max_segments + 1, d)
+        self.register_buffer("_j", torch.arange(TOKENS_PER_SEGMENT), persistent=False)
+
+    def tokens(self, tokens: torch.Tensor, j: torch.Tensor | int) -> torch.Tensor:
+        """Embedding of tokens at within-segment positions j: (...,) -> (..., dim)."""
+        j = torch.as_tensor(j, device=tokens.device)
+        return self.token(tokens) + self.level(j % 2) + self.vertex(j // 2)
+
+    def segments(self, tokens: torch.Tensor) -> torch.Tensor:
+        """(B, S, 4) tokens -> (B, S, 4, dim)."""
+        return self.tokens(tokens, self._j)
+
+
+def _check_length(S: int, cfg: TransformerConfig) -> None:
+    if S > cfg.max_segments:
+        raise ValueError(f"{S} segments: the transformer holds at most {cfg.max_segments} (transformer.max_segments)")
+
+
+class CoarseToFineTransformer(nn.Module):
+    """Parameters
+    ----------
+    cfg : TransformerConfig
+    codebook_size : int
+        Tokens ``0 .. codebook_size - 1`` are codes; ``codebook_size`` is the end token.
+    """
+
+    def __init__(self, cfg: TransformerConfig, codebook_size: int):
+        super().__init__()
+        self.cfg = cfg
+        self.end = codebook_size
+        self.vocab = codebook_size + 1
+        d = cfg.dim
+        self.embed = _Embeddings(cfg, self.vocab)
+        self.to_coarse = nn.Linear(TOKENS_PER_SEGMENT * d, d)
+        self.coarse_gateloops = _gateloops(cfg.coarse_gateloop, d)
+        self.coarse = _decoder(cfg, cfg.coarse_depth, cfg.num_mem_kv)
+        self.start = nn.Parameter(torch.randn(d) * 0.02)
+        self.fine_gateloops = _gateloops(cfg.fine_gateloop, d)
+        self.fine = _decoder(cfg, cfg.fine_depth, 0)
+        self.to_logits = nn.Linear(d, self.vocab)
+
+    # ------------------------------------------------------------------ stages
+
+    def _coarse_inputs(self, emb: torch.Tensor, offset: int = 0) -> torch.Tensor:
+        """(B, S, 4, dim) -> (B, S, dim), positions from ``offset``."""
+        S = emb.shape[1]
+        pos = torch.arange(offset, offset + S, device=emb.device)
+        return self.to_coarse(emb.flatten(-2)) + self.embed.position(pos)
+
+    def coarse_stage(self, emb: torch.Tensor) -> torch.Tensor:
+        """Coarse outputs (B, S, dim) of segments (B, S, 4, dim), no cache."""
+        x = self._coarse_inputs(emb)
+        for gl in self.coarse_gateloops:
+            x = gl(x) + x
+        return self.coarse(x)
+
+    def fine_stage(self, x: torch.Tensor) -> torch.Tensor:
+        """Groups (G, n <= 4, dim) to logits (G, n, vocab), the end token only at position 0."""
+        for gl in self.fine_gateloops:
+            x = gl(x) + x
+        logits = self.to_logits(self.fine(x))
+        n = x.shape[1]
+        if n > 1:
+            block = torch.zeros(n, self.vocab, device=x.device, dtype=logits.dtype)
+            block[1:, self.end] = float("-inf")
+            logits = logits + block
+        return logits
+
+    # ------------------------------------------------------------------ training
+
+    def forward(self, tokens: torch.Tensor, mask: torch.Tensor) -> SequenceLoss:
+        """Cross-entropy of tokens (B, S, 4) with real segments ``mask`` (B, S)
+        (each row's real segments first), end token included."""
+        B, S, _ = tokens.shape
+        _check_length(S, self.cfg)
+        d = self.cfg.dim
+        tok = tokens.masked_fill(~mask[..., None], 0)
+        emb = self.embed.segments(tok)  # (B, S, 4, d)
+        c = self.coarse_stage(emb)
+        prev = torch.cat([self.start.expand(B, 1, d), c], dim=1)  # (B, S + 1, d)
+        emb_pad = torch.cat([emb, emb.new_zeros(B, 1, TOKENS_PER_SEGMENT, d)], dim=1)
+        groups = torch.cat([prev[:, :, None], emb_pad[:, :, : TOKENS_PER_SEGMENT - 1]], dim=2)
+        logits = self.fine_stage(groups.reshape(B * (S + 1), TOKENS_PER_SEGMENT, d))
+        return _loss(logits.reshape(B, -1, self.vocab), _targets(tokens, mask, self.end).reshape(B, -1))
+
+    # ------------------------------------------------------------------ sampling
+
+    def init_state(self, batch: int, device) -> StepState:
+        return StepState(prev=self.start.expand(batch, -1))
+
+    def next_logits(self, state: StepState, cache: bool = True) -> torch.Tensor:
+        """Logits (B, vocab) of the next token."""
+        if cache:
+            prev, group = state.prev, state.group
+        else:  # recompute every complete segment, as the published code does
+            n = len(state.tokens)
+            S = n // TOKENS_PER_SEGMENT
+            B = state.prev.shape[0]
+            if S:
+                seq = torch.stack(state.tokens[: S * TOKENS_PER_SEGMENT], 1).reshape(B, S, TOKENS_PER_SEGMENT)
+                prev = self.coarse_stage(self.embed.segments(seq))[:, -1]
+            else:
+                prev = self.start.expand(B, -1)
+            group = [self.embed.tokens(t, j) for j, t in enumerate(state.tokens[S * TOKENS_PER_SEGMENT:])]
+        x = torch.stack([prev, *group], dim=1)
+        return self.fine_stage(x)[:, -1]
+
+    def push(self, state: StepState, token: torch.Tensor, cache: bool = True) -> None:
+        """Append tokens (B,); with ``cache``, run the coarse stage once per complete segment."""
+        j = len(state.tokens) % TOKENS_PER_SEGMENT
+        state.tokens.append(token)
+        if not cache:
+            return
+        state.group.append(self.embed.tokens(token, j))
+        if len(state.group) < TOKENS_PER_SEGMENT:
+            return
+        s = len(state.tokens) // TOKENS_PER_SEGMENT - 1
+        _check_length(s + 1, self.cfg)
+        x = self._coarse_inputs(torch.stack(state.group, 1)[:, None], offset=s)  # (B, 1, d)
+        caches = state.gate_caches or [None] * len(self.coarse_gateloops)
+        new_caches = []
+        for gl, gc in zip(self.coarse_gateloops, caches):
+            out, gc = gl(x, cache=gc, return_cache=True)
+            x = out + x
+            new_caches.append(gc)
+        state.gate_caches = new_caches
+        state.coarse_x = x if state.coarse_x is None else torch.cat([state.coarse_x, x], 1)
+        out, state.cache = self.coarse(state.coarse_x, cache=state.cache, return_hiddens=True)
+        state.prev = out[:, -1]
+        state.group = []
+
+
+class FlatTransformer(nn.Module):
+    """The ablation without coarse-to-fine: one causal decoder over
+    ``[start, t_0, ..., t_{4S-1}]`` predicting ``[t_0, ..., t_{4S-1}, end]``."""
+
+    def __init__(self, cfg: TransformerConfig, codebook_size: int):
+        super().__init__()
+        self.cfg = cfg
+        self.end = codebook_size
+        self.vocab = codebook_size + 1
+        self.embed = _Embeddings(cfg, self.vocab)
+        self.start = nn.Parameter(torch.randn(cfg.dim) * 0.02)
+        self.gateloops = _gateloops(cfg.coarse_gateloop, cfg.dim)
+        self.decoder = _decoder(cfg, cfg.coarse_depth + cfg.fine_depth, cfg.num_mem_kv)
+        self.to_logits = nn.Linear(cfg.dim, self.vocab)
+
+    def _inputs(self, tokens: torch.Tensor, offset: int = 0) -> torch.Tensor:
+        """Flat tokens (B, n) from flat position ``offset`` to embeddings (B, n, dim)."""
+        p = torch.arange(offset, offset + tokens.shape[1], device=tokens.device)
+        return self.embed.tokens(tokens, p % TOKENS_PER_SEGMENT) + self.embed.position(p // TOKENS_PER_SEGMENT)
+
+    def _end_mask(self, n: int, offset: int, device) -> torch.Tensor:
+        """Additive mask (n, vocab): the end token only where the next token starts a segment."""
+        p = torch.arange(offset, offset + n, device=device)  # position of the predicted token
+        block = torch.zeros(n, self.vocab, device=device)
+        block[p % TOKENS_PER_SEGMENT != 0, self.end] = float("-inf")
+        return block
+
+    def _run(self, x: torch.Tensor) -> torch.Tensor:
+        for gl in self.gateloops:
+            x = gl(x) + x
+        return self.to_logits(self.decoder(x))
+
+    def forward(self, tokens: torch.Tensor, mask: torch.Tensor) -> SequenceLoss:
+        B, S, _ = tokens.shape
+        _check_length(S, self.cfg)
+        flat = tokens.masked_fill(~mask[..., None], 0).reshape(B, -1)
+        x = torch.cat([self.start.expand(B, 1, -1), self._inputs(flat)], 1)
+        logits = self._run(x) + self._end_mask(x.shape[1], 0, x.device)
+        target = _targets(tokens, mask, self.end).reshape(B, S + 1, TOKENS_PER_SEGMENT)
+        target = target.reshape(B, -1)[:, : S * TOKENS_PER_SEGMENT + 1]
+        return _loss(logits, target)
+
+    def init_state(self, batch: int, device) -> StepState:
+        start = self.start.expand(batch, -1)
+        return StepState(prev=start, group=[start])
+
+    def next_logits(self, state: StepState, cache: bool = True) -> torch.Tensor:
+        n = len(state.tokens)
+        mask = self._end_mask(1, n, state.prev.device)[0]
+        if not cache:
+            x = state.prev[:, None]
+            if n:
+                x = torch.cat([x, self._inputs(torch.stack(state.tokens, 1))], 1)
+            return self._run(x)[:, -1] + mask
+        # the one input not yet seen (start, or the last pushed token) goes
+        # through the gate loops with their state and the decoder with its cache
+        (new,) = state.group
+        new = new[:, None]
+        caches = state.gate_caches or [None] * len(self.gateloops)
+        out_caches = []
+        for gl, gc in zip(self.gateloops, caches):
+            o, gc = gl(new, cache=gc, return_cache=True)
+            new = o + new
+            out_caches.append(gc)
+        state.gate_caches = out_caches
+        state.coarse_x = new if state.coarse_x is None else torch.cat([state.coarse_x, new], 1)
+        out, state.cache = self.decoder(state.coarse_x, cache=state.cache, return_hiddens=True)
+        state.group = []
+        return self.to_logits(out[:, -1]) + mask
+
+    def push(self, state: StepState, token: torch.Tensor, cache: bool = True) -> None:
+        n = len(state.tokens)
+        _check_length(n // TOKENS_PER_SEGMENT + 1, self.cfg)
+        state.tokens.append(token)
+        if cache:
+            state.group = [self._inputs(token[:, None], offset=n)[:, 0]]
+
+
+def _targets(tokens: torch.Tensor, mask: torch.Tensor, end: int) -> torch.Tensor:
+    """(B, S + 1, 4): the tokens of real segments, the end token at the first
+    position after them, IGNORE elsewhere."""
+    B, S, T = tokens.shape
+    target = torch.full((B, S + 1, T), IGNORE, dtype=torch.long, device=tokens.device)
+    target[:, :S] = tokens.masked_fill(~mask[..., None], IGNORE)
+    n = mask.sum(1)
+    target[torch.arange(B, device=tokens.device), n, 0] = end
+    return target
+
+
+def _loss(logits: torch.Tensor, target: torch.Tensor) -> SequenceLoss:
+    loss = F.cross_entropy(logits.float().reshape(-1, logits.shape[-1]), target.reshape(-1), ignore_index=IGNORE)
+    real = target != IGNORE
+    acc = (logits.argmax(-1) == target)[real].float().mean().item() if real.any() else 0.0
+    return SequenceLoss(loss, acc)
+
+
+def build_transformer(cfg: TransformerConfig, codebook_size: int) -> nn.Module:
+    """The configured transformer (coarse-to-fine, or flat for the ablation)."""
+    return (CoarseToFineTransformer if cfg.coarse_to_fine else FlatTransformer)(cfg, codebook_size)
