@@ -376,5 +376,10 @@ def _versions() -> dict:
     return out
 
 
+from .model_commands import sample_cmd, train_group  # noqa: E402  (after main exists)
+
+main.add_command(train_group)
+main.add_command(sample_cmd)
+
 if __name__ == "__main__":  # pragma: no cover
     main()

@@ -1,0 +1,128 @@
+"""``hwire train`` and ``hwire sample``: thin commands over housewire_model."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+__all__ = ["train_group", "sample_cmd", "DEFAULT_RUNS"]
+
+DEFAULT_RUNS = Path("runs")
+
+
+def _train_options(f):
+    f = click.option("--data", "data", type=click.Path(path_type=Path), default=Path("dataset"), show_default=True,
+                     help="Format v1 dataset to train on (its train split).")(f)
+    f = click.option("-o", "--out", type=click.Path(path_type=Path), default=None,
+                     help="Run directory (default: runs/CONFIG-NAME).")(f)
+    f = click.option("--config", "config", default="tiny", show_default=True,
+                     help="Preset (tiny, paper) or a TOML/YAML file.")(f)
+    f = click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
+                     help="Override a setting, e.g. --set autoencoder.dim=128 (repeatable).")(f)
+    f = click.option("--steps", type=click.IntRange(min=1), default=None,
+                     help="Steps of each stage run (overrides the config).")(f)
+    f = click.option("--resume", is_flag=True, help="Continue the run in OUT from its last checkpoint.")(f)
+    f = click.option("--device", default=None, help="cpu, cuda, cuda:1 ... (default: cuda when available).")(f)
+    f = click.option("--quiet", "-q", is_flag=True, help="No progress bar.")(f)
+    return f
+
+
+def _setup(config: str, overrides, steps, out, stages):
+    from housewire_model.config import load_config
+
+    cfg = load_config(config, list(overrides))
+    if steps is not None:
+        for s in stages:
+            getattr(cfg, s).steps = steps
+    name = cfg.name if config in ("tiny", "paper") else Path(config).stem
+    return cfg, (out if out is not None else DEFAULT_RUNS / name)
+
+
+def _report_autoencoder(result, data: Path) -> None:
+    from housewire_model.train import evaluate_autoencoder, write_metrics
+
+    m = evaluate_autoencoder(result.checkpoint, data, limit=256)
+    write_metrics(result.checkpoint.parent / "metrics.json", {"step": result.step, **m})
+    click.echo(f"autoencoder: {result.checkpoint} (step {result.step}, {result.seconds_per_step:.3f} s/step): "
+               f"exact bins {m['exact_bins']:.2%}, mean vertex error {m['vertex_error']:.4f}, "
+               f"codebook usage {m['codebook_usage']:.1%} on {m['houses']} training houses")
+
+
+def _report_transformer(result) -> None:
+    last = result.last
+    click.echo(f"transformer: {result.checkpoint} (step {result.step}, {result.seconds_per_step:.3f} s/step)"
+               + (f": loss {last['loss']:.4f}, token accuracy {last['accuracy']:.2%}" if last else ""))
+    click.echo(f"next: hwire sample --checkpoint {result.checkpoint} -n 16 -o samples")
+
+
+@click.group("train", invoke_without_command=True)
+@_train_options
+@click.pass_context
+def train_group(ctx, data, out, config, overrides, steps, resume, device, quiet):
+    """Train the reference model: the autoencoder, then the transformer on the
+    frozen EMA autoencoder (or one stage: ``hwire train autoencoder``,
+    ``hwire train transformer --autoencoder CKPT``).
+
+    With no options: the tiny preset on ./dataset into runs/tiny. For several
+    GPUs: torchrun --nproc_per_node N -m hwire train ...
+    """
+    if ctx.invoked_subcommand is not None:
+        return
+    from housewire_model.train import train
+
+    cfg, out = _setup(config, overrides, steps, out, ("train_autoencoder", "train_transformer"))
+    ae, tf = train(data, out, cfg, resume=resume, device=device, progress=not quiet)
+    _report_autoencoder(ae, data)
+    _report_transformer(tf)
+
+
+@train_group.command("autoencoder")
+@_train_options
+def train_autoencoder_cmd(data, out, config, overrides, steps, resume, device, quiet):
+    """Train the autoencoder alone (OUT/autoencoder/last.pt)."""
+    from housewire_model.train import train_autoencoder
+
+    cfg, out = _setup(config, overrides, steps, out, ("train_autoencoder",))
+    result = train_autoencoder(data, out, cfg, resume=resume, device=device, progress=not quiet)
+    _report_autoencoder(result, data)
+
+
+@train_group.command("transformer")
+@_train_options
+@click.option("--autoencoder", "autoencoder", type=click.Path(path_type=Path), required=True,
+              help="Autoencoder checkpoint (frozen; its EMA weights).")
+def train_transformer_cmd(data, out, config, overrides, steps, resume, device, quiet, autoencoder):
+    """Train the transformer alone on a trained autoencoder (OUT/transformer/last.pt)."""
+    from housewire_model.train import train_transformer
+
+    cfg, out = _setup(config, overrides, steps, out, ("train_transformer",))
+    result = train_transformer(data, out, cfg, autoencoder, resume=resume, device=device, progress=not quiet)
+    _report_transformer(result)
+
+
+@click.command("sample")
+@click.option("--checkpoint", type=click.Path(path_type=Path), default=DEFAULT_RUNS / "tiny" / "transformer" / "last.pt",
+              show_default=True, help="Transformer checkpoint (it carries its autoencoder).")
+@click.option("-n", "count", type=click.IntRange(min=1), default=16, show_default=True, help="How many houses.")
+@click.option("-o", "--out", type=click.Path(path_type=Path), default=Path("samples"), show_default=True)
+@click.option("--temperature", type=click.FloatRange(min=0.0), default=1.0, show_default=True, help="0 is the argmax.")
+@click.option("--top-k", type=click.IntRange(min=1), default=None, help="Keep the K likeliest tokens (default: 10 % of the vocabulary).")
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--batch", type=click.IntRange(min=1), default=16, show_default=True, help="Sequences sampled together.")
+@click.option("--device", default=None, help="cpu, cuda ... (default: cuda when available).")
+@click.option("--max-segments", type=click.IntRange(min=1), default=None, help="Stop a house at this many segments.")
+@click.option("--prefix", type=click.Path(path_type=Path), default=None, help="Complete this house (a .npz of one house).")
+@click.option("--keep", default="exterior", show_default=True, help="With --prefix: 'exterior' or a number of segments to keep.")
+@click.option("--no-cache", is_flag=True, help="Recompute the whole prefix at every step (slow; for comparison).")
+@click.option("--quiet", "-q", is_flag=True)
+def sample_cmd(checkpoint, count, out, temperature, top_k, seed, batch, device, max_segments, prefix, keep, no_cache, quiet):
+    """Sample houses into OUT: published-layout files, a format v1 copy in
+    OUT/v1, and OUT/manifest.json (read by ``hwire bench OUT``)."""
+    from housewire_model.generate import sample_houses
+
+    r = sample_houses(checkpoint, count, out, temperature=temperature, top_k=top_k, seed=seed, batch=batch,
+                      device=device, prefix=prefix, keep=keep, max_segments=max_segments, cache=not no_cache,
+                      progress=not quiet)
+    click.echo(f"wrote {r.written} houses to {out} in {r.seconds:.1f} s"
+               + (f"; {len(r.invalid)} sequences decoded to no valid house (listed in {out}/manifest.json)" if r.invalid else ""))
