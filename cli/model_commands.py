@@ -22,19 +22,19 @@ def _train_options(f):
                      help="Override a setting, e.g. --set autoencoder.dim=128 (repeatable).")(f)
     f = click.option("--steps", type=click.IntRange(min=1), default=None,
                      help="Steps of each stage run (overrides the config).")(f)
-    f = click.option("--resume", is_flag=True, help="Continue the run in OUT from its last checkpoint.")(f)
+    f = click.option("--resume", is_flag=True,
+                     help="Continue the run in OUT from its last checkpoint, with its saved config.")(f)
     f = click.option("--device", default=None, help="cpu, cuda, cuda:1 ... (default: cuda when available).")(f)
     f = click.option("--quiet", "-q", is_flag=True, help="No progress bar.")(f)
     return f
 
 
-def _setup(config: str, overrides, steps, out, stages):
+def _setup(config: str, overrides, out, resume: bool):
     from housewire_model.config import load_config
 
     cfg = load_config(config, list(overrides))
-    if steps is not None:
-        for s in stages:
-            getattr(cfg, s).steps = steps
+    if resume and overrides:
+        click.echo("note: --resume continues the run's saved config; --set is ignored (only --steps applies)", err=True)
     name = cfg.name if config in ("tiny", "paper") else Path(config).stem
     return cfg, (out if out is not None else DEFAULT_RUNS / name)
 
@@ -71,8 +71,8 @@ def train_group(ctx, data, out, config, overrides, steps, resume, device, quiet)
         return
     from housewire_model.train import train
 
-    cfg, out = _setup(config, overrides, steps, out, ("train_autoencoder", "train_transformer"))
-    ae, tf = train(data, out, cfg, resume=resume, device=device, progress=not quiet)
+    cfg, out = _setup(config, overrides, out, resume)
+    ae, tf = train(data, out, cfg, resume=resume, device=device, progress=not quiet, steps=steps)
     _report_autoencoder(ae, data)
     _report_transformer(tf)
 
@@ -83,8 +83,8 @@ def train_autoencoder_cmd(data, out, config, overrides, steps, resume, device, q
     """Train the autoencoder alone (OUT/autoencoder/last.pt)."""
     from housewire_model.train import train_autoencoder
 
-    cfg, out = _setup(config, overrides, steps, out, ("train_autoencoder",))
-    result = train_autoencoder(data, out, cfg, resume=resume, device=device, progress=not quiet)
+    cfg, out = _setup(config, overrides, out, resume)
+    result = train_autoencoder(data, out, cfg, resume=resume, device=device, progress=not quiet, steps=steps)
     _report_autoencoder(result, data)
 
 
@@ -96,8 +96,9 @@ def train_transformer_cmd(data, out, config, overrides, steps, resume, device, q
     """Train the transformer alone on a trained autoencoder (OUT/transformer/last.pt)."""
     from housewire_model.train import train_transformer
 
-    cfg, out = _setup(config, overrides, steps, out, ("train_transformer",))
-    result = train_transformer(data, out, cfg, autoencoder, resume=resume, device=device, progress=not quiet)
+    cfg, out = _setup(config, overrides, out, resume)
+    result = train_transformer(data, out, cfg, autoencoder, resume=resume, device=device, progress=not quiet,
+                               steps=steps)
     _report_transformer(result)
 
 

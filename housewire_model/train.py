@@ -213,11 +213,15 @@ def _loader(dataset: Path, cfg: ModelConfig, tcfg: TrainConfig, rank: int, world
 
 
 def train_autoencoder(dataset: str | Path, out: str | Path, cfg: ModelConfig, resume: bool = False, device=None,
-                      stop_at: int | None = None, progress: bool = True, split: str = "train") -> StageResult:
+                      stop_at: int | None = None, progress: bool = True, split: str = "train",
+                      steps: int | None = None) -> StageResult:
     """Train the autoencoder on ``dataset``'s split into ``out/autoencoder/``.
 
     ``stop_at`` ends the run early (at that step) without changing the
-    schedule, as an interruption would; ``resume`` continues it.
+    schedule, as an interruption would; ``resume`` continues it with the
+    config saved in the checkpoint (``cfg`` is then ignored), except that
+    ``steps``, when given, sets the stage's total steps (extending a run
+    changes its cosine schedule from there on).
     """
     import torch
     from ema_pytorch import EMA
@@ -231,6 +235,8 @@ def train_autoencoder(dataset: str | Path, out: str | Path, cfg: ModelConfig, re
     if state is not None:
         cfg = ModelConfig.from_dict(state["config"])
     tcfg = cfg.train_autoencoder
+    if steps is not None:
+        tcfg.steps = steps
     torch.manual_seed(tcfg.seed)
     model = SegmentAutoencoder(cfg.autoencoder).to(device)
     ema = EMA(model, beta=tcfg.ema_decay, update_after_step=0, update_every=1, include_online_model=False)
@@ -258,10 +264,11 @@ def train_autoencoder(dataset: str | Path, out: str | Path, cfg: ModelConfig, re
 
 def train_transformer(dataset: str | Path, out: str | Path, cfg: ModelConfig | None, autoencoder: str | Path,
                       resume: bool = False, device=None, stop_at: int | None = None, progress: bool = True,
-                      split: str = "train") -> StageResult:
+                      split: str = "train", steps: int | None = None) -> StageResult:
     """Train the transformer on the tokens of the frozen EMA autoencoder
     ``autoencoder`` (a checkpoint) into ``out/transformer/``. ``cfg`` None
-    takes the autoencoder checkpoint's config."""
+    takes the autoencoder checkpoint's config. ``stop_at``, ``resume`` and
+    ``steps`` as for :func:`train_autoencoder`."""
     import torch
 
     from .autoencoder import SegmentAutoencoder
@@ -284,6 +291,8 @@ def train_transformer(dataset: str | Path, out: str | Path, cfg: ModelConfig | N
     ae.load_state_dict(ae_blob["state"])
     ae.to(device).eval().requires_grad_(False)
     tcfg = cfg.train_transformer
+    if steps is not None:
+        tcfg.steps = steps
     torch.manual_seed(tcfg.seed)
     model = build_transformer(cfg.transformer, ae_cfg.codebook_size).to(device)
     if state is not None:
@@ -307,17 +316,14 @@ def train_transformer(dataset: str | Path, out: str | Path, cfg: ModelConfig | N
 
 
 def train(dataset: str | Path, out: str | Path, cfg: ModelConfig, resume: bool = False, device=None,
-          progress: bool = True) -> tuple[StageResult, StageResult]:
+          progress: bool = True, steps: int | None = None) -> tuple[StageResult, StageResult]:
     """Both stages: ``out/autoencoder/last.pt``, then ``out/transformer/last.pt``.
-    With ``resume``, a finished stage is kept and an unfinished one continued."""
+    With ``resume``, each stage continues from its checkpoint (a finished one
+    just returns it); ``steps`` sets both stages' total steps."""
     out = Path(out)
-    ae_ck = out / "autoencoder" / "last.pt"
-    if resume and ae_ck.exists() and load_checkpoint(ae_ck)["step"] >= cfg.train_autoencoder.steps:
-        ae = StageResult(ae_ck, int(load_checkpoint(ae_ck)["step"]))
-    else:
-        ae = train_autoencoder(dataset, out, cfg, resume=resume, device=device, progress=progress)
-    tf = train_transformer(dataset, out, cfg, ae.checkpoint, resume=resume and (out / "transformer" / "last.pt").exists(),
-                           device=device, progress=progress)
+    ae = train_autoencoder(dataset, out, cfg, resume=resume, device=device, progress=progress, steps=steps)
+    tf = train_transformer(dataset, out, cfg, ae.checkpoint, resume=resume, device=device, progress=progress,
+                           steps=steps)
     return ae, tf
 
 

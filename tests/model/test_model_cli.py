@@ -1,0 +1,86 @@
+"""``hwire train``, ``hwire sample`` and the bench on what they write, as a user runs them."""
+
+from __future__ import annotations
+
+import json
+import os
+
+from click.testing import CliRunner
+
+from hwire.main import main
+
+
+def _run(args, cwd=None):
+    old = os.getcwd()
+    if cwd:
+        os.chdir(cwd)
+    try:
+        return CliRunner().invoke(main, [str(a) for a in args])
+    finally:
+        os.chdir(old)
+
+
+def test_train_sample_validate_bench(tiny_dataset, tmp_path):
+    # the brief's bare "hwire train": the tiny preset on ./dataset into runs/tiny
+    (tmp_path / "dataset").symlink_to(tiny_dataset, target_is_directory=True)
+    r = _run(["train", "--steps", "2", "-q"], cwd=tmp_path)
+    assert r.exit_code == 0, r.output
+    assert (tmp_path / "runs/tiny/autoencoder/last.pt").exists() and (tmp_path / "runs/tiny/transformer/last.pt").exists()
+    assert "exact bins" in r.output and "codebook usage" in r.output
+    metrics = json.loads((tmp_path / "runs/tiny/autoencoder/metrics.json").read_text())
+    assert metrics["step"] == 2 and 0 <= metrics["exact_bins"] <= 1
+    r = _run(["sample", "-n", "3", "--batch", "2", "--max-segments", "30", "--seed", "4", "-q"], cwd=tmp_path)
+    assert r.exit_code == 0, r.output
+    m = json.loads((tmp_path / "samples/manifest.json").read_text())
+    assert m["format"] == "housewire-samples" and m["seed"] == 4 and m["config"]["name"] == "tiny"
+    assert m["checkpoint"] == str((tmp_path / "runs/tiny/transformer/last.pt").resolve())
+    assert m["written"] + len(m["invalid"]) == 3
+    r = _run(["validate", tmp_path / "samples"])
+    assert r.exit_code == 0, r.output
+    if m["written"]:
+        # the bench finds the training dataset through the manifest
+        r = _run(["bench", tmp_path / "samples", "--metrics", "cvp,kld", "--split", "test"], cwd=tmp_path)
+        assert r.exit_code == 0, r.output
+        assert "against 4 reference houses" in r.output
+    # the same seed gives the same bytes
+    r = _run(["sample", "-n", "3", "--batch", "2", "--max-segments", "30", "--seed", "4", "-q", "-o", "again"], cwd=tmp_path)
+    assert r.exit_code == 0, r.output
+    for f in m["files"]:
+        assert (tmp_path / "samples" / f).read_bytes() == (tmp_path / "again" / f).read_bytes()
+
+
+def test_train_stages_separately_and_resume(tiny_dataset, tmp_path):
+    out = tmp_path / "run"
+    r = _run(["train", "autoencoder", "--data", tiny_dataset, "-o", out, "--steps", "2", "-q"])
+    assert r.exit_code == 0, r.output
+    r = _run(["train", "transformer", "--data", tiny_dataset, "-o", out, "--steps", "2", "-q",
+              "--autoencoder", out / "autoencoder/last.pt"])
+    assert r.exit_code == 0, r.output
+    # again without --resume: refused in one line, nothing overwritten
+    before = (out / "transformer/last.pt").read_bytes()
+    r = _run(["train", "transformer", "--data", tiny_dataset, "-o", out, "--steps", "2", "-q",
+              "--autoencoder", out / "autoencoder/last.pt"])
+    assert r.exit_code == 1 and r.output.count("\n") == 1 and "--resume" in r.output
+    assert (out / "transformer/last.pt").read_bytes() == before
+    r = _run(["train", "transformer", "--data", tiny_dataset, "-o", out, "--steps", "3", "-q", "--resume",
+              "--autoencoder", out / "autoencoder/last.pt"])
+    assert r.exit_code == 0, r.output
+    assert "step 3" in r.output
+
+
+def test_errors_are_one_line(tiny_dataset, tmp_path):
+    cases = [
+        (["sample", "--checkpoint", tmp_path / "none.pt", "-o", tmp_path / "s"], "no such checkpoint"),
+        (["train", "--data", tiny_dataset, "-o", tmp_path / "r", "--set", "autoencoder.bogus=1"], "unknown config key"),
+        (["train", "--data", tmp_path / "nodata", "-o", tmp_path / "r2", "--steps", "1"], "nodata"),
+        (["train", "--config", "huge", "-o", tmp_path / "r3"], "no preset of that name"),
+    ]
+    for args, needle in cases:
+        r = _run(args)
+        assert r.exit_code == 1, (args, r.output)
+        assert needle in r.output and r.output.startswith("hwire: error:") and r.output.count("\n") == 1, r.output
+    # an autoencoder checkpoint is not a sampler
+    r = _run(["train", "autoencoder", "--data", tiny_dataset, "-o", tmp_path / "a", "--steps", "1", "-q"])
+    assert r.exit_code == 0, r.output
+    r = _run(["sample", "--checkpoint", tmp_path / "a/autoencoder/last.pt", "-o", tmp_path / "s"])
+    assert r.exit_code == 1 and "expected a transformer checkpoint" in r.output

@@ -1,0 +1,107 @@
+"""The transformers' step API agrees with their training forward; the cache
+changes nothing but speed."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from housewire_model.config import preset
+from housewire_model.sampling import choose, sample_tokens
+from housewire_model.transformer import TOKENS_PER_SEGMENT, build_transformer
+
+K = 64  # a small codebook keeps these fast
+
+
+def _model(coarse_to_fine: bool, max_segments: int = 400):
+    cfg = preset("tiny").transformer
+    cfg.coarse_to_fine = coarse_to_fine
+    cfg.max_segments = max_segments
+    torch.manual_seed(0)
+    return build_transformer(cfg, K).eval()
+
+
+def _teacher_logits(m, tokens):
+    """Per-token logits of the training forward (B, 4S + 1, V), by capturing the final projection."""
+    seen = {}
+    hook = m.to_logits.register_forward_hook(lambda mod, i, o: seen.setdefault("x", o))
+    S = tokens.shape[1]
+    m(tokens, torch.ones(tokens.shape[:2], dtype=torch.bool))
+    hook.remove()
+    x = seen["x"]
+    if x.shape[1] == TOKENS_PER_SEGMENT:  # coarse-to-fine: (B * (S + 1), 4, V) groups
+        x = x.reshape(tokens.shape[0], S + 1, TOKENS_PER_SEGMENT, -1).reshape(tokens.shape[0], -1, x.shape[-1])
+    return x[:, : S * TOKENS_PER_SEGMENT + 1]
+
+
+@pytest.mark.parametrize("c2f", [True, False])
+@pytest.mark.parametrize("cache", [True, False])
+def test_step_logits_equal_the_training_forward(c2f, cache):
+    m = _model(c2f)
+    g = torch.Generator().manual_seed(1)
+    tokens = torch.randint(0, K, (2, 5, TOKENS_PER_SEGMENT), generator=g)
+    with torch.no_grad():
+        teacher = _teacher_logits(m, tokens)
+        state = m.init_state(2, "cpu")
+        flat = tokens.reshape(2, -1)
+        for p in range(flat.shape[1] + 1):
+            step = m.next_logits(state, cache=cache)
+            t = teacher[:, p].clone()
+            if p % TOKENS_PER_SEGMENT:
+                t[:, m.end] = float("-inf")
+            finite = torch.isfinite(t)
+            assert torch.equal(finite, torch.isfinite(step))
+            assert torch.allclose(step[finite], t[finite], atol=1e-4), p
+            if p < flat.shape[1]:
+                m.push(state, flat[:, p], cache=cache)
+
+
+@pytest.mark.parametrize("c2f", [True, False])
+def test_cached_and_uncached_sampling_give_identical_tokens(c2f):
+    m = _model(c2f)
+    runs = []
+    for cache in (True, False):
+        g = torch.Generator().manual_seed(7)
+        runs.append(sample_tokens(m, 3, g, temperature=1.0, top_k=20, max_segments=24, min_segments=24, cache=cache))
+    for a, b in zip(*runs):
+        assert a.shape == (24, TOKENS_PER_SEGMENT)
+        assert np.array_equal(a, b)
+
+
+def test_end_token_only_at_segment_boundaries():
+    m = _model(True)
+    # make the end token overwhelmingly likely everywhere: it must still only end sequences at boundaries
+    with torch.no_grad():
+        m.to_logits.bias[m.end] = 1e4
+    g = torch.Generator().manual_seed(0)
+    seqs = sample_tokens(m, 4, g, temperature=1.0, top_k=None, max_segments=10, min_segments=3)
+    assert all(s.shape == (3, TOKENS_PER_SEGMENT) for s in seqs)
+    assert all((s < K).all() for s in seqs)
+
+
+def test_sequences_hold_400_segments():
+    m = _model(True)
+    tokens = torch.randint(0, K, (1, 400, TOKENS_PER_SEGMENT))
+    mask = torch.ones(1, 400, dtype=torch.bool)
+    assert torch.isfinite(m(tokens, mask).loss)
+    with pytest.raises(ValueError, match="at most 400"):
+        m(torch.zeros(1, 401, TOKENS_PER_SEGMENT, dtype=torch.long), torch.ones(1, 401, dtype=torch.bool))
+    # the sampler stops at max_segments with an end token
+    g = torch.Generator().manual_seed(0)
+    small = _model(True, max_segments=6)
+    assert [s.shape[0] for s in sample_tokens(small, 2, g, min_segments=10)] == [6, 6]
+
+
+def test_choose_is_seeded_and_respects_top_k():
+    logits = torch.randn(500, 50, generator=torch.Generator().manual_seed(0))
+    a = choose(logits, 1.0, 5, torch.Generator().manual_seed(3))
+    b = choose(logits, 1.0, 5, torch.Generator().manual_seed(3))
+    assert torch.equal(a, b)
+    top5 = torch.topk(logits, 5, dim=-1).indices
+    assert (top5 == a[:, None]).any(1).all()
+    assert torch.equal(choose(logits, 0.0, None, torch.Generator()), logits.argmax(-1))
+    # at temperature 1 without a filter, the Gumbel-max draw follows the softmax
+    x = torch.tensor([[0.0, np.log(3.0)]]).expand(20000, 2)
+    freq = choose(x, 1.0, None, torch.Generator().manual_seed(5)).float().mean().item()
+    assert abs(freq - 0.75) < 0.02
