@@ -40,7 +40,7 @@ def choose(logits: torch.Tensor, temperature: float, top_k: int | None, generato
     return (logits / temperature + gumbel).argmax(-1)
 
 
-@torch.no_grad()
+@torch.inference_mode()
 def sample_tokens(
     model,
     batch: int,
