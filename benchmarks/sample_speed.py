@@ -2,13 +2,14 @@
 every step (as the published code does), and seconds per training step.
 
     .venv/bin/python benchmarks/sample_speed.py [--config tiny|paper] [--lengths 150,400]
-        [--batch 1] [--device cpu] [--train-steps 5]
+        [--batch 1,8] [--device cpu] [--train-steps 5]
 
 Both ways sample the same weights (random, seeded) with the same seed; each
 house is forced to the given number of segments (the end token is forbidden
 before it), the tokens are checked identical, and the houses per second of
-each and their ratio are printed. Target: the cache at least 10x faster at
-400 segments. Then the seconds per training step of the config's
+each and their ratio are printed, for each batch size (houses sampled
+together; ``hwire sample`` defaults to 16). Target: the cache at least 10x
+faster at 400 segments. Then the seconds per training step of the config's
 autoencoder and transformer (batch from the config) on synthetic houses.
 """
 
@@ -72,7 +73,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--config", default="tiny")
     ap.add_argument("--lengths", default="150,400")
-    ap.add_argument("--batch", type=int, default=1)
+    ap.add_argument("--batch", default="1,8", help="comma-separated batch sizes")
     ap.add_argument("--device", default="cpu")
     ap.add_argument("--train-steps", type=int, default=5, help="0 skips the training-step timing")
     args = ap.parse_args()
@@ -84,11 +85,11 @@ def main() -> None:
     torch.set_num_threads(torch.get_num_threads())
     lengths = [int(x) for x in args.lengths.split(",")]
     cfg = load_config(args.config)
-    print(f"config {cfg.name}, device {args.device}, batch {args.batch}, torch {torch.__version__}, "
-          f"{torch.get_num_threads()} threads")
-    print(f"{'segments':>8} {'cached houses/s':>16} {'uncached houses/s':>18} {'ratio':>7}  identical tokens")
-    for S, c, u, ratio, same in sample_speed(cfg, lengths, args.batch, args.device):
-        print(f"{S:>8} {c:>16.4f} {u:>18.4f} {ratio:>6.1f}x  {same}")
+    print(f"config {cfg.name}, device {args.device}, torch {torch.__version__}, {torch.get_num_threads()} threads")
+    print(f"{'batch':>5} {'segments':>8} {'cached houses/s':>16} {'uncached houses/s':>18} {'ratio':>7}  identical tokens")
+    for batch in [int(b) for b in args.batch.split(",")]:
+        for S, c, u, ratio, same in sample_speed(cfg, lengths, batch, args.device):
+            print(f"{batch:>5} {S:>8} {c:>16.4f} {u:>18.4f} {ratio:>6.1f}x  {same}", flush=True)
     if args.train_steps:
         cfg = load_config(args.config)
         ae, tf = train_step_seconds(cfg, args.train_steps, args.device)

@@ -61,11 +61,13 @@ def validate(path: Path, quiet: bool) -> None:
 @click.argument("path", type=click.Path(path_type=Path), default=DEFAULT_DATASET)
 def info(path: Path) -> None:
     """Houses per split, segments and components per house, room types."""
-    from housewire_data.format import read_manifest
+    from housewire_data.format import is_samples_folder, read_manifest
     from housewire_data.load import load_houses
     from housewire_data.summary import format_summary, summarize
 
-    if path.is_dir() and (path / "manifest.json").exists():
+    if is_samples_folder(path):
+        click.echo(format_summary(summarize({"samples": load_houses(path)})))
+    elif path.is_dir() and (path / "manifest.json").exists():
         manifest = read_manifest(path)
         splits = {s: load_houses(path, split=s) for s in manifest.splits}
         click.echo(format_summary(summarize(splits)))

@@ -33,15 +33,24 @@ def _setup(config: str, overrides, out, resume: bool):
     from housewire_model.config import load_config
 
     cfg = load_config(config, list(overrides))
-    if resume and overrides:
-        click.echo("note: --resume continues the run's saved config; --set is ignored (only --steps applies)", err=True)
     name = cfg.name if config in ("tiny", "paper") else Path(config).stem
-    return cfg, (out if out is not None else DEFAULT_RUNS / name)
+    out = out if out is not None else DEFAULT_RUNS / name
+    if resume and overrides and any((out / s / "last.pt").exists() for s in ("autoencoder", "transformer")):
+        click.echo("note: --resume continues the run's saved config; --set is ignored (only --steps applies)", err=True)
+    return cfg, out
+
+
+def _rank() -> int:
+    import os
+
+    return int(os.environ.get("RANK", "0"))
 
 
 def _report_autoencoder(result, data: Path) -> None:
     from housewire_model.train import evaluate_autoencoder, write_metrics
 
+    if _rank() != 0:
+        return
     m = evaluate_autoencoder(result.checkpoint, data, limit=256)
     write_metrics(result.checkpoint.parent / "metrics.json", {"step": result.step, **m})
     click.echo(f"autoencoder: {result.checkpoint} (step {result.step}, {result.seconds_per_step:.3f} s/step): "
@@ -50,6 +59,8 @@ def _report_autoencoder(result, data: Path) -> None:
 
 
 def _report_transformer(result) -> None:
+    if _rank() != 0:
+        return
     last = result.last
     click.echo(f"transformer: {result.checkpoint} (step {result.step}, {result.seconds_per_step:.3f} s/step)"
                + (f": loss {last['loss']:.4f}, token accuracy {last['accuracy']:.2%}" if last else ""))
@@ -69,10 +80,11 @@ def train_group(ctx, data, out, config, overrides, steps, resume, device, quiet)
     """
     if ctx.invoked_subcommand is not None:
         return
-    from housewire_model.train import train
+    from housewire_model.train import finish_distributed, train
 
     cfg, out = _setup(config, overrides, out, resume)
     ae, tf = train(data, out, cfg, resume=resume, device=device, progress=not quiet, steps=steps)
+    finish_distributed()
     _report_autoencoder(ae, data)
     _report_transformer(tf)
 
@@ -81,10 +93,11 @@ def train_group(ctx, data, out, config, overrides, steps, resume, device, quiet)
 @_train_options
 def train_autoencoder_cmd(data, out, config, overrides, steps, resume, device, quiet):
     """Train the autoencoder alone (OUT/autoencoder/last.pt)."""
-    from housewire_model.train import train_autoencoder
+    from housewire_model.train import finish_distributed, train_autoencoder
 
     cfg, out = _setup(config, overrides, out, resume)
     result = train_autoencoder(data, out, cfg, resume=resume, device=device, progress=not quiet, steps=steps)
+    finish_distributed()
     _report_autoencoder(result, data)
 
 
@@ -94,11 +107,12 @@ def train_autoencoder_cmd(data, out, config, overrides, steps, resume, device, q
               help="Autoencoder checkpoint (frozen; its EMA weights).")
 def train_transformer_cmd(data, out, config, overrides, steps, resume, device, quiet, autoencoder):
     """Train the transformer alone on a trained autoencoder (OUT/transformer/last.pt)."""
-    from housewire_model.train import train_transformer
+    from housewire_model.train import finish_distributed, train_transformer
 
     cfg, out = _setup(config, overrides, out, resume)
     result = train_transformer(data, out, cfg, autoencoder, resume=resume, device=device, progress=not quiet,
                                steps=steps)
+    finish_distributed()
     _report_transformer(result)
 
 

@@ -38,6 +38,7 @@ __all__ = [
     "FORMAT_NAME",
     "FORMAT_VERSION",
     "SAMPLES_FORMAT",
+    "is_samples_folder",
     "SEMANTIC_EXTERIOR",
     "SEMANTIC_ROOM",
     "SEMANTIC_ROOF",
@@ -634,6 +635,16 @@ def write_official_file(path: str | os.PathLike, vertices: np.ndarray, lines: np
         "lines": np.ascontiguousarray(lines, dtype=np.int32),
     }
     atomic_write_bytes(path, _encode_npz(arrays, compress=False))
+
+
+def is_samples_folder(path: str | os.PathLike) -> bool:
+    """Whether ``path`` is a folder ``hwire sample`` wrote: published-layout
+    houses beside a ``manifest.json`` whose format is :data:`SAMPLES_FORMAT`,
+    and the same houses as a format v1 dataset in ``v1/``."""
+    try:
+        return json.loads((Path(path) / "manifest.json").read_text()).get("format") == SAMPLES_FORMAT
+    except (OSError, ValueError, AttributeError):
+        return False
 
 
 def official_files(directory: str | os.PathLike) -> list[Path]:

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from .components import house_from_published_order
 from .errors import FormatError, ReadError
-from .format import HouseSet, is_shard_file, official_files, read_dataset, read_official_file, read_shard
+from .format import HouseSet, is_samples_folder, is_shard_file, official_files, read_dataset, read_official_file, read_shard
 from .official import source_from_name
 
 __all__ = ["load_houses"]
@@ -28,6 +28,8 @@ def load_houses(path: str | Path, split: str | None = None) -> HouseSet:
     if not path.exists():
         raise ReadError(f"{path}: no such file or directory")
     if path.is_dir():
+        if is_samples_folder(path):
+            return read_dataset(path / "v1", split=split)
         if (path / "manifest.json").exists():
             return read_dataset(path, split=split)
         files = official_files(path)

@@ -7,7 +7,6 @@ problems too.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterable
@@ -17,7 +16,7 @@ import numpy as np
 from .components import vertex_components
 from .errors import HousewireError
 from .format import (
-    SAMPLES_FORMAT,
+    is_samples_folder,
     SEMANTIC_EXTERIOR,
     SEMANTIC_NAMES,
     SEMANTIC_ROOF,
@@ -271,7 +270,7 @@ def validate_path(path: str | Path) -> list[Problem]:
     if not path.exists():
         return [Problem(str(path), "no such file or directory")]
     if path.is_dir():
-        if _is_samples_folder(path):
+        if is_samples_folder(path):
             out = _validate_files(official_files(path))
             return out + (validate_dataset(path / "v1") if (path / "v1").is_dir() else [])
         if (path / "manifest.json").exists():
@@ -284,15 +283,6 @@ def validate_path(path: str | Path) -> list[Problem]:
             return [Problem(str(path), "neither a dataset (no manifest.json) nor a folder of .npz or .png files")]
         return _validate_files(files)
     return _validate_files([path])
-
-
-def _is_samples_folder(path: Path) -> bool:
-    """A folder ``hwire sample`` wrote: published-layout houses, a manifest
-    whose format is :data:`SAMPLES_FORMAT`, and the same houses in ``v1/``."""
-    try:
-        return json.loads((path / "manifest.json").read_text()).get("format") == SAMPLES_FORMAT
-    except (OSError, ValueError, AttributeError):
-        return False
 
 
 def _validate_files(files: Iterable[Path]) -> list[Problem]:

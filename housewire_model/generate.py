@@ -37,7 +37,7 @@ from .checkpoint import build_models, load_checkpoint
 from .decode import Decoded, segments_to_house
 from .features import dequantize
 
-__all__ = ["SampleReport", "decode_sequences", "prefix_tokens", "sample_houses", "SAMPLES_FORMAT"]
+__all__ = ["SampleReport", "unify_by_code", "decode_sequences", "prefix_tokens", "sample_houses", "SAMPLES_FORMAT"]
 
 
 @dataclass
@@ -48,8 +48,47 @@ class SampleReport:
     seconds: float = 0.0
 
 
-def decode_sequences(ae, sequences: list[np.ndarray], order: str = "semantic", device="cpu") -> list[Decoded]:
-    """Token sequences (S_i, 4) to houses, through the autoencoder's decoder."""
+def unify_by_code(tokens: np.ndarray, bins: np.ndarray) -> np.ndarray:
+    """Give every endpoint with the same vertex code the same bins.
+
+    The autoencoder quantizes per vertex, so endpoints that carry the same
+    code pair are one vertex; the decoder, reading each segment in its own
+    context, may still decode them a bin apart. Each coordinate of a code's
+    endpoints takes the most frequent decoded bin (the lowest on ties).
+
+    Parameters
+    ----------
+    tokens : (S, 2Q) int
+    bins : (S, 6) int
+
+    Returns
+    -------
+    (S, 6) int64
+    """
+    S = len(tokens)
+    codes = np.asarray(tokens, np.int64).reshape(S * 2, -1)
+    b = np.asarray(bins, np.int64).reshape(S * 2, 3).copy()
+    _, group = np.unique(codes, axis=0, return_inverse=True)
+    group = group.reshape(-1)
+    for axis in range(3):
+        # per (group, bin) counts; the mode per group
+        pairs, counts = np.unique(np.stack([group, b[:, axis]], 1), axis=0, return_counts=True)
+        order = np.lexsort((pairs[:, 1], -counts, pairs[:, 0]))
+        first = order[np.r_[True, pairs[order][1:, 0] != pairs[order][:-1, 0]]]
+        mode = np.empty(group.max() + 1, np.int64)
+        mode[pairs[first, 0]] = pairs[first, 1]
+        b[:, axis] = mode[group]
+    return b.reshape(S, 6)
+
+
+def decode_sequences(ae, sequences: list[np.ndarray], order: str = "semantic", device="cpu",
+                     merge: str = "code") -> list[Decoded]:
+    """Token sequences (S_i, 4) to houses, through the autoencoder's decoder.
+
+    ``merge="code"`` first gives endpoints of the same vertex code the same
+    bins (:func:`unify_by_code`); ``"bins"`` merges only endpoints decoded to
+    identical bins.
+    """
     import torch
 
     out = []
@@ -60,6 +99,8 @@ def decode_sequences(ae, sequences: list[np.ndarray], order: str = "semantic", d
         tokens = torch.as_tensor(seq, dtype=torch.long, device=device)[None]
         mask = torch.ones(1, len(seq), dtype=torch.bool, device=device)
         bins = ae.decode_tokens(tokens, mask)[0].cpu().numpy()
+        if merge == "code":
+            bins = unify_by_code(seq, bins)
         out.append(segments_to_house(dequantize(bins, ae.cfg.n_bins), order))
     return out
 

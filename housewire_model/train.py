@@ -188,6 +188,10 @@ def _loop(
     bar.close()
     if start == end and rank == 0 and not ckpt.exists():
         save(end)
+    if world > 1:
+        import torch.distributed as dist
+
+        dist.barrier()  # the checkpoint is written before any rank goes on
     spent = time.perf_counter() - t0
     return StageResult(ckpt, end, last, spent / n_timed if n_timed else float("nan"))
 
@@ -364,6 +368,17 @@ def evaluate_autoencoder(checkpoint: str | Path, dataset: str | Path, split: str
     K = ae.cfg.codebook_size
     return {"houses": n, "exact_bins": exact / max(total, 1), "vertex_error": err_sum / max(n_end, 1),
             "codebook_usage": sum(len(u) for u in used) / (len(used) * K)}
+
+
+def finish_distributed() -> None:
+    """Tear down torchrun's process group, if one was started."""
+    import torch.distributed as dist
+
+    if dist.is_available() and dist.is_initialized():
+        dist.destroy_process_group()
+
+
+__all__.append("finish_distributed")
 
 
 def write_metrics(path: Path, metrics: dict[str, Any]) -> None:

@@ -19,4 +19,17 @@ if [ -d "$REF" ]; then
   $HW import-official "$REF" -o "$OUT/official"
   $HW render "$OUT/official" --grid 6 -o "$OUT/official.png"
 fi
-echo "== done: pictures in $OUT/plans.png, $OUT/houses.png"
+echo "== train the tiny reference model (a few minutes on a CPU; --resume finishes an interrupted run)"
+# A few minutes of CPU cannot learn a distribution of houses: without augmentation,
+# at higher rates, the demo shows the whole pipeline working, not a good model.
+$HW train --data "$OUT/dataset" -o "$OUT/runs/tiny" --config tiny --resume -q \
+  --set train_autoencoder.steps="${DEMO_AE_STEPS:-600}" --set train_autoencoder.lr=3e-3 \
+  --set train_autoencoder.augment=false \
+  --set train_transformer.steps="${DEMO_TF_STEPS:-500}" --set train_transformer.lr=2e-3 \
+  --set train_transformer.augment=false
+echo "== sample 16 houses, render them, bench them against the test split"
+$HW sample --checkpoint "$OUT/runs/tiny/transformer/last.pt" -n 16 -o "$OUT/samples" --seed 0 -q
+$HW validate -q "$OUT/samples"
+$HW render "$OUT/samples" --grid 16 -o "$OUT/samples.png"
+$HW bench "$OUT/samples" --split test --points 1024 --json "$OUT/bench.json"
+echo "== done: pictures in $OUT/plans.png, $OUT/houses.png, $OUT/samples.png; scores in $OUT/bench.json"

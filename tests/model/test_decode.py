@@ -53,3 +53,15 @@ def test_nothing_to_make_a_house_of_is_reported():
     assert segments_to_house(np.zeros((0, 6))).problem == "no segments"
     d = segments_to_house(np.full((3, 6), 0.25))
     assert d.house is None and d.problem == "every segment has zero length" and d.zero_length == 3
+
+
+def test_endpoints_of_one_vertex_code_get_one_position():
+    from housewire_model.generate import unify_by_code
+
+    # segment 0 = (A, B), segment 1 = (B, C), segment 2 = (B, A); B decoded a bin apart in segment 1, A in segment 2
+    tokens = np.array([[1, 1, 2, 2], [2, 2, 3, 3], [2, 2, 1, 1]])
+    bins = np.array([[10, 10, 10, 20, 20, 20], [21, 20, 20, 30, 30, 30], [20, 20, 20, 10, 11, 10]])
+    out = unify_by_code(tokens, bins)
+    assert out.tolist() == [[10, 10, 10, 20, 20, 20], [20, 20, 20, 30, 30, 30], [20, 20, 20, 10, 10, 10]]
+    # a tie takes the lower bin
+    assert unify_by_code(np.array([[5, 5, 6, 6], [6, 6, 5, 5]]), np.array([[1, 1, 1, 2, 2, 2], [3, 2, 2, 1, 1, 1]]))[1, :3].tolist() == [2, 2, 2]

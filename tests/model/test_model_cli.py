@@ -37,6 +37,11 @@ def test_train_sample_validate_bench(tiny_dataset, tmp_path):
     assert m["written"] + len(m["invalid"]) == 3
     r = _run(["validate", tmp_path / "samples"])
     assert r.exit_code == 0, r.output
+    r = _run(["info", tmp_path / "samples"])
+    assert r.exit_code == 0 and f"samples {m['written']}" in r.output, r.output
+    if m["written"]:
+        r = _run(["render", tmp_path / "samples", "--grid", "2", "-o", tmp_path / "s.png"])
+        assert r.exit_code == 0 and (tmp_path / "s.png").stat().st_size > 0, r.output
     if m["written"]:
         # the bench finds the training dataset through the manifest
         r = _run(["bench", tmp_path / "samples", "--metrics", "cvp,kld", "--split", "test"], cwd=tmp_path)

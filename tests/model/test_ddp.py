@@ -1,0 +1,37 @@
+"""Multi-process training through torch's DDP, as torchrun starts it (gloo on CPU)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import torch
+
+from housewire_model.checkpoint import load_checkpoint
+from housewire_model.data import HouseLoader, load_training_houses
+
+
+def test_ranks_take_disjoint_shares_of_each_batch(tiny_dataset):
+    houses, _ = load_training_houses(tiny_dataset)
+    one = HouseLoader(houses, 4, seed=2, augment=None)
+    r0 = HouseLoader(houses, 2, seed=2, augment=None, rank=0, world=2)
+    r1 = HouseLoader(houses, 2, seed=2, augment=None, rank=1, world=2)
+    for step in range(6):
+        # two ranks of 2 see exactly the houses one process of 4 sees, split in two
+        assert r0.indices(step) + r1.indices(step) == one.indices(step)
+
+
+def test_torchrun_two_processes(tiny_dataset, tmp_path):
+    out = tmp_path / "run"
+    cmd = [sys.executable, "-m", "torch.distributed.run", "--nproc_per_node", "2", "--master_port", "29517",
+           "-m", "hwire", "train", "autoencoder", "--data", str(tiny_dataset), "-o", str(out), "--steps", "2",
+           "-q", "--device", "cpu", "--set", "train_autoencoder.batch_size=2"]
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout + r.stderr
+    ck = load_checkpoint(out / "autoencoder" / "last.pt")
+    assert ck["step"] == 2 and ck["kind"] == "autoencoder"
+    # rank 0 alone reports
+    assert r.stdout.count("exact bins") == 1, r.stdout
+    # the saved weights are plain (no DDP "module." prefix)
+    assert not any(k.startswith("module.") for k in ck["model"])
+    assert all(torch.isfinite(v).all() for v in ck["model"].values() if v.is_floating_point())
