@@ -130,14 +130,16 @@ def train_transformer_cmd(data, out, config, overrides, steps, resume, device, q
 @click.option("--prefix", type=click.Path(path_type=Path), default=None, help="Complete this house (a .npz of one house).")
 @click.option("--keep", default="exterior", show_default=True, help="With --prefix: 'exterior' or a number of segments to keep.")
 @click.option("--no-cache", is_flag=True, help="Recompute the whole prefix at every step (slow; for comparison).")
+@click.option("--overwrite", is_flag=True, help="Replace the samples already in OUT.")
 @click.option("--quiet", "-q", is_flag=True)
-def sample_cmd(checkpoint, count, out, temperature, top_k, seed, batch, device, max_segments, prefix, keep, no_cache, quiet):
+def sample_cmd(checkpoint, count, out, temperature, top_k, seed, batch, device, max_segments, prefix, keep, no_cache,
+               overwrite, quiet):
     """Sample houses into OUT: published-layout files, a format v1 copy in
     OUT/v1, and OUT/manifest.json (read by ``hwire bench OUT``)."""
     from housewire_model.generate import sample_houses
 
     r = sample_houses(checkpoint, count, out, temperature=temperature, top_k=top_k, seed=seed, batch=batch,
                       device=device, prefix=prefix, keep=keep, max_segments=max_segments, cache=not no_cache,
-                      progress=not quiet)
+                      progress=not quiet, overwrite=overwrite)
     click.echo(f"wrote {r.written} houses to {out} in {r.seconds:.1f} s"
                + (f"; {len(r.invalid)} sequences decoded to no valid house (listed in {out}/manifest.json)" if r.invalid else ""))

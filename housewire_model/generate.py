@@ -25,6 +25,7 @@ from housewire_data.format import (
     House,
     HouseSet,
     atomic_write_bytes,
+    is_samples_folder,
     is_shard_file,
     read_official_file,
     read_shard,
@@ -142,6 +143,23 @@ def prefix_tokens(ae, house: House, keep: str, order: str = "semantic", device="
     return segment_tokens(idx)[0, :k].cpu().numpy().astype(np.int64)
 
 
+def _prepare_out(out: Path, overwrite: bool) -> None:
+    import shutil
+
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"{out}: exists and is not a folder")
+    if out.is_dir():
+        old = sorted(out.glob("*.npz")) + [p for p in (out / "manifest.json", out / "v1") if p.exists()]
+        if old and not overwrite:
+            raise UsageError(f"{out}: already holds houses; pass --overwrite to replace its samples, or choose another -o")
+        if old:
+            if not is_samples_folder(out):
+                raise UsageError(f"{out}: not a folder hwire sample wrote; --overwrite only replaces samples")
+            for p in old:
+                shutil.rmtree(p) if p.is_dir() else p.unlink()
+    out.mkdir(parents=True, exist_ok=True)
+
+
 def sample_houses(
     checkpoint: str | Path,
     n: int,
@@ -156,12 +174,15 @@ def sample_houses(
     max_segments: int | None = None,
     cache: bool = True,
     progress: bool = True,
+    overwrite: bool = False,
 ) -> SampleReport:
     """Sample ``n`` houses into ``out`` (see the module docstring).
 
     Sequence ``i`` of batch ``k`` is drawn from a generator seeded with
     ``(seed, k)``: the same checkpoint, seed and batch size give the same
     houses. ``top_k`` None keeps 10 % of the vocabulary (the paper's filter).
+    A folder that already holds houses is refused unless ``overwrite``, which
+    first removes the earlier samples (a samples folder's own files only).
     """
     import time
 
@@ -181,7 +202,7 @@ def sample_houses(
     if prefix is not None:
         pre = prefix_tokens(ae, _read_house(Path(prefix)), keep, order, device)
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    _prepare_out(out, overwrite)
     houses: list[House] = []
     invalid: list[dict[str, Any]] = []
     bar = tqdm(total=n, desc="sample", unit="house", disable=not progress)

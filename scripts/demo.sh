@@ -28,7 +28,7 @@ $HW train --data "$OUT/dataset" -o "$OUT/runs/tiny" --config tiny --resume -q \
   --set train_transformer.steps="${DEMO_TF_STEPS:-500}" --set train_transformer.lr=2e-3 \
   --set train_transformer.augment=false
 echo "== sample 16 houses, render them, bench them against the test split"
-$HW sample --checkpoint "$OUT/runs/tiny/transformer/last.pt" -n 16 -o "$OUT/samples" --seed 0 -q
+$HW sample --checkpoint "$OUT/runs/tiny/transformer/last.pt" -n 16 -o "$OUT/samples" --seed 0 -q --overwrite
 $HW validate -q "$OUT/samples"
 $HW render "$OUT/samples" --grid 16 -o "$OUT/samples.png"
 $HW bench "$OUT/samples" --split test --points 1024 --json "$OUT/bench.json"

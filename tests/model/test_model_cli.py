@@ -52,6 +52,18 @@ def test_train_sample_validate_bench(tiny_dataset, tmp_path):
     assert r.exit_code == 0, r.output
     for f in m["files"]:
         assert (tmp_path / "samples" / f).read_bytes() == (tmp_path / "again" / f).read_bytes()
+    # sampling into a folder of houses is refused, then replaces them all with --overwrite
+    r = _run(["sample", "-n", "1", "--max-segments", "30", "-q", "-o", "again"], cwd=tmp_path)
+    assert r.exit_code == 1 and "--overwrite" in r.output and r.output.count("\n") == 1
+    r = _run(["sample", "-n", "1", "--max-segments", "30", "-q", "-o", "again", "--overwrite", "--seed", "9"], cwd=tmp_path)
+    assert r.exit_code == 0, r.output
+    m2 = json.loads((tmp_path / "again/manifest.json").read_text())
+    assert sorted(p.name for p in (tmp_path / "again").glob("*.npz")) == m2["files"] and len(m2["files"]) <= 1
+    # --overwrite never deletes a folder hwire sample did not write
+    (tmp_path / "mine").mkdir()
+    (tmp_path / "mine" / "keep.npz").write_bytes(b"x")
+    r = _run(["sample", "-n", "1", "-q", "-o", "mine", "--overwrite"], cwd=tmp_path)
+    assert r.exit_code == 1 and (tmp_path / "mine" / "keep.npz").read_bytes() == b"x"
 
 
 def test_train_stages_separately_and_resume(tiny_dataset, tmp_path):
