@@ -11,33 +11,28 @@ __all__ = ["train_group", "sample_cmd", "DEFAULT_RUNS"]
 DEFAULT_RUNS = Path("runs")
 
 
+_TRAIN_OPTIONS = [
+    click.option("--data", "data", type=click.Path(path_type=Path), default=Path("dataset"), show_default=True,
+                 help="Format v1 dataset to train on (its train split)."),
+    click.option("-o", "--out", type=click.Path(path_type=Path), default=None,
+                 help="Run directory (default: runs/CONFIG-NAME)."),
+    click.option("--config", "config", default="tiny", show_default=True,
+                 help="Preset (tiny, paper) or a TOML/YAML file."),
+    click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
+                 help="Override a setting, e.g. --set autoencoder.dim=128 (repeatable)."),
+    click.option("--steps", type=click.IntRange(min=1), default=None,
+                 help="Steps of each stage run (overrides the config)."),
+    click.option("--resume", is_flag=True,
+                 help="Continue the run in OUT from its last checkpoint, with its saved config."),
+    click.option("--device", default=None, help="cpu, cuda, cuda:1 ... (default: cuda when available)."),
+    click.option("--quiet", "-q", is_flag=True, help="No progress bar."),
+]
+
+
 def _train_options(f):
-    f = click.option("--data", "data", type=click.Path(path_type=Path), default=Path("dataset"), show_default=True,
-                     help="Format v1 dataset to train on (its train split).")(f)
-    f = click.option("-o", "--out", type=click.Path(path_type=Path), default=None,
-                     help="Run directory (default: runs/CONFIG-NAME).")(f)
-    f = click.option("--config", "config", default="tiny", show_default=True,
-                     help="Preset (tiny, paper) or a TOML/YAML file.")(f)
-    f = click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
-                     help="Override a setting, e.g. --set autoencoder.dim=128 (repeatable).")(f)
-    f = click.option("--steps", type=click.IntRange(min=1), default=None,
-                     help="Steps of each stage run (overrides the config).")(f)
-    f = click.option("--resume", is_flag=True,
-                     help="Continue the run in OUT from its last checkpoint, with its saved config.")(f)
-    f = click.option("--device", default=None, help="cpu, cuda, cuda:1 ... (default: cuda when available).")(f)
-    f = click.option("--quiet", "-q", is_flag=True, help="No progress bar.")(f)
+    for option in reversed(_TRAIN_OPTIONS):  # click lists options in decoration order, bottom up
+        f = option(f)
     return f
-
-
-def _setup(config: str, overrides, out, resume: bool):
-    from housewire_model.config import load_config
-
-    cfg = load_config(config, list(overrides))
-    name = cfg.name if config in ("tiny", "paper") else Path(config).stem
-    out = out if out is not None else DEFAULT_RUNS / name
-    if resume and overrides and any((out / s / "last.pt").exists() for s in ("autoencoder", "transformer")):
-        click.echo("note: --resume continues the run's saved config; --set is ignored (only --steps applies)", err=True)
-    return cfg, out
 
 
 def _rank() -> int:
