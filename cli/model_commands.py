@@ -35,6 +35,17 @@ def _train_options(f):
     return f
 
 
+def _setup(config: str, overrides, out, resume: bool):
+    from housewire_model.config import load_config
+
+    cfg = load_config(config, list(overrides))
+    name = cfg.name if config in ("tiny", "paper") else Path(config).stem
+    out = out if out is not None else DEFAULT_RUNS / name
+    if resume and overrides and any((out / s / "last.pt").exists() for s in ("autoencoder", "transformer")):
+        click.echo("note: --resume continues the run's saved config; --set is ignored (only --steps applies)", err=True)
+    return cfg, out
+
+
 def _rank() -> int:
     import os
 
