@@ -193,16 +193,7 @@ class CoarseToFineTransformer(nn.Module):
         s = len(state.tokens) // TOKENS_PER_SEGMENT - 1
         _check_length(s + 1, self.cfg)
         x = self._coarse_inputs(torch.stack(state.group, 1)[:, None], offset=s)  # (B, 1, d)
-        caches = state.gate_caches or [None] * len(self.coarse_gateloops)
-        new_caches = []
-        for gl, gc in zip(self.coarse_gateloops, caches):
-            out, gc = gl(x, cache=gc, return_cache=True)
-            x = out + x
-            new_caches.append(gc)
-        state.gate_caches = new_caches
-        state.coarse_x = x if state.coarse_x is None else torch.cat([state.coarse_x, x], 1)
-        out, state.cache = self.coarse(state.coarse_x, cache=state.cache, return_hiddens=True)
-        state.prev = out[:, -1]
+        state.prev = _cached_step(self.coarse_gateloops, self.coarse, state, x)
         state.group = []
 
 
@@ -263,18 +254,9 @@ class FlatTransformer(nn.Module):
         # the one input not yet seen (start, or the last pushed token) goes
         # through the gate loops with their state and the decoder with its cache
         (new,) = state.group
-        new = new[:, None]
-        caches = state.gate_caches or [None] * len(self.gateloops)
-        out_caches = []
-        for gl, gc in zip(self.gateloops, caches):
-            o, gc = gl(new, cache=gc, return_cache=True)
-            new = o + new
-            out_caches.append(gc)
-        state.gate_caches = out_caches
-        state.coarse_x = new if state.coarse_x is None else torch.cat([state.coarse_x, new], 1)
-        out, state.cache = self.decoder(state.coarse_x, cache=state.cache, return_hiddens=True)
+        out = _cached_step(self.gateloops, self.decoder, state, new[:, None])
         state.group = []
-        return self.to_logits(out[:, -1]) + mask
+        return self.to_logits(out) + mask
 
     def push(self, state: StepState, token: torch.Tensor, cache: bool = True) -> None:
         n = len(state.tokens)
@@ -282,6 +264,23 @@ class FlatTransformer(nn.Module):
         state.tokens.append(token)
         if cache:
             state.group = [self._inputs(token[:, None], offset=n)[:, 0]]
+
+
+def _cached_step(gateloops: nn.ModuleList, decoder, state: StepState, x: torch.Tensor) -> torch.Tensor:
+    """One new input (B, 1, dim) through residual gate loops (each with its
+    state in ``state.gate_caches``) and a causal decoder with its key/value
+    cache (``state.cache``; ``state.coarse_x`` keeps the decoder's inputs).
+    Returns the decoder's output for the new position, (B, dim)."""
+    caches = state.gate_caches or [None] * len(gateloops)
+    new_caches = []
+    for gl, gc in zip(gateloops, caches):
+        out, gc = gl(x, cache=gc, return_cache=True)
+        x = out + x
+        new_caches.append(gc)
+    state.gate_caches = new_caches
+    state.coarse_x = x if state.coarse_x is None else torch.cat([state.coarse_x, x], 1)
+    out, state.cache = decoder(state.coarse_x, cache=state.cache, return_hiddens=True)
+    return out[:, -1]
 
 
 def _targets(tokens: torch.Tensor, mask: torch.Tensor, end: int) -> torch.Tensor:
