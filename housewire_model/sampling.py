@@ -82,8 +82,8 @@ def sample_tokens(
         pre = torch.as_tensor(np.asarray(prefix, np.int64), device=device).reshape(-1)
         n_pre = len(pre)
         for t in pre:
-            if cache:  # the flat model consumes its pending input in next_logits
-                _feed(model, state)
+            if cache:  # a cached model may do its work for a position in next_logits: keep the protocol
+                model.next_logits(state, cache=True)
             model.push(state, t.expand(batch).clone(), cache=cache)
     done = torch.zeros(batch, dtype=torch.bool, device=device)
     length = torch.full((batch,), max_segments, dtype=torch.long, device=device)
@@ -110,8 +110,3 @@ def sample_tokens(
         out.append(seqs[b, :n].cpu().numpy().astype(np.int64) if seqs is not None and n else np.zeros((0, 4), np.int64))
     return out
 
-
-def _feed(model, state) -> None:
-    """Give a cached flat model the input it has not seen yet (prefill)."""
-    if getattr(model, "gateloops", None) is not None and state.group:
-        model.next_logits(state, cache=True)
