@@ -196,6 +196,21 @@ def _loop(
     return StageResult(ckpt, end, last, spent / n_timed if n_timed else float("nan"))
 
 
+def _open_stage(name: str, out: str | Path, resume: bool, device):
+    """This process's (rank, world, device), the stage's directory, and its
+    checkpoint when resuming (None for a fresh run)."""
+    rank, world, local_rank = _dist()
+    device = _device(device, local_rank)
+    stage_dir, state = _stage_dir(Path(out), name, resume)
+    return rank, world, device, stage_dir, state
+
+
+def _payload(kind: str, cfg: ModelConfig, dataset: Path, split: str, loader, skipped: int, model) -> dict[str, Any]:
+    """What every checkpoint holds, beyond the step and the optimizer."""
+    return {"kind": kind, "config": cfg.to_dict(), "dataset": str(dataset), "split": split,
+            "segment_order": loader.houses.segment_order, "skipped_long": skipped, "model": model.state_dict()}
+
+
 def _stage_dir(out: Path, name: str, resume: bool) -> tuple[Path, dict[str, Any] | None]:
     d = Path(out) / name
     ck = d / "last.pt"
@@ -232,10 +247,8 @@ def train_autoencoder(dataset: str | Path, out: str | Path, cfg: ModelConfig, re
 
     from .autoencoder import SegmentAutoencoder, reconstruction_metrics
 
-    rank, world, local_rank = _dist()
-    device = _device(device, local_rank)
+    rank, world, device, stage_dir, state = _open_stage("autoencoder", out, resume, device)
     dataset = Path(dataset).resolve()
-    stage_dir, state = _stage_dir(Path(out), "autoencoder", resume)
     if state is not None:
         cfg = ModelConfig.from_dict(state["config"])
     tcfg = cfg.train_autoencoder
@@ -257,9 +270,8 @@ def train_autoencoder(dataset: str | Path, out: str | Path, cfg: ModelConfig, re
                            **reconstruction_metrics(out_, batch, K)}
 
     def payload():
-        return {"kind": "autoencoder", "config": cfg.to_dict(), "dataset": str(dataset), "split": split,
-                "segment_order": loader.houses.segment_order, "skipped_long": skipped, "model": model.state_dict(), "ema": ema.ema_model.state_dict(),
-                "ema_state": ema.state_dict()}
+        return {**_payload("autoencoder", cfg, dataset, split, loader, skipped, model),
+                "ema": ema.ema_model.state_dict(), "ema_state": ema.state_dict()}
 
     return _loop(kind="autoencoder", model=model, ema=ema, step_fn=step_fn, tcfg=tcfg, stage_dir=stage_dir,
                  payload=payload, resume_state=state, device=device, world=world, rank=rank, stop_at=stop_at,
@@ -278,10 +290,8 @@ def train_transformer(dataset: str | Path, out: str | Path, cfg: ModelConfig | N
     from .autoencoder import SegmentAutoencoder
     from .transformer import build_transformer
 
-    rank, world, local_rank = _dist()
-    device = _device(device, local_rank)
+    rank, world, device, stage_dir, state = _open_stage("transformer", out, resume, device)
     dataset = Path(dataset).resolve()
-    stage_dir, state = _stage_dir(Path(out), "transformer", resume)
     if state is not None:
         cfg = ModelConfig.from_dict(state["config"])
         ae_blob = state["autoencoder"]
@@ -310,9 +320,7 @@ def train_transformer(dataset: str | Path, out: str | Path, cfg: ModelConfig | N
         return out_.loss, {"accuracy": out_.accuracy}
 
     def payload():
-        return {"kind": "transformer", "config": cfg.to_dict(), "dataset": str(dataset), "split": split,
-                "segment_order": loader.houses.segment_order, "skipped_long": skipped, "model": model.state_dict(),
-                "autoencoder": ae_blob}
+        return {**_payload("transformer", cfg, dataset, split, loader, skipped, model), "autoencoder": ae_blob}
 
     return _loop(kind="transformer", model=model, ema=None, step_fn=step_fn, tcfg=tcfg, stage_dir=stage_dir,
                  payload=payload, resume_state=state, device=device, world=world, rank=rank, stop_at=stop_at,
