@@ -100,21 +100,45 @@ class SegmentAutoencoder(nn.Module):
         return self.decode(codes, mask).argmax(-1)
 
 
+class ReconstructionTally:
+    """Reconstruction over any number of batches: exact-bin accuracy
+    (fraction of coordinates whose argmax bin is the target), mean vertex
+    error (mean Euclidean distance between bin-centre endpoints and the true
+    endpoints, normalized units), and codebook usage (distinct codes used
+    over the codebook size, mean over quantizer levels)."""
+
+    def __init__(self):
+        self.exact = self.coords = self.endpoints = 0
+        self.error = 0.0
+        self.used: list[set] = []
+
+    def add(self, out: AutoencoderOutput, batch: SegmentBatch) -> None:
+        m = batch.mask
+        pred = out.logits.argmax(-1)
+        self.exact += int((pred == batch.bins)[m].sum())
+        self.coords += int(m.sum()) * 6
+        n = out.logits.shape[-1]
+        centres = -1.0 + (pred.float() + 0.5) * 2.0 / n  # features.dequantize, in torch
+        err = (centres - batch.coords).reshape(*m.shape, 2, 3).norm(dim=-1)[m]
+        self.error += float(err.sum())
+        self.endpoints += err.numel()
+        idx = out.indices[m]  # (S, 2, Q)
+        if not self.used:
+            self.used = [set() for _ in range(idx.shape[-1])]
+        for q, u in enumerate(self.used):
+            u.update(idx[..., q].unique().tolist())
+
+    def metrics(self, codebook_size: int) -> dict[str, float]:
+        levels = max(len(self.used), 1)
+        return {"exact_bins": self.exact / max(self.coords, 1), "vertex_error": self.error / max(self.endpoints, 1),
+                "codebook_usage": sum(len(u) for u in self.used) / (levels * codebook_size)}
+
+
 def reconstruction_metrics(out: AutoencoderOutput, batch: SegmentBatch, codebook_size: int) -> dict[str, float]:
-    """Exact-bin accuracy (fraction of coordinates whose argmax bin is the
-    target), mean vertex error (mean Euclidean distance between bin-centre
-    endpoints and the true endpoints, normalized units), and codebook usage
-    (distinct codes used in the batch over the codebook size, mean over
-    quantizer levels)."""
-    m = batch.mask
-    pred = out.logits.argmax(-1)
-    exact = (pred == batch.bins)[m].float().mean().item()
-    n = out.logits.shape[-1]
-    centres = -1.0 + (pred.float() + 0.5) * 2.0 / n
-    err = (centres - batch.coords).reshape(*m.shape, 2, 3).norm(dim=-1)[m].mean().item()
-    idx = out.indices[m]  # (S, 2, Q)
-    usage = sum(idx[..., q].unique().numel() for q in range(idx.shape[-1])) / (idx.shape[-1] * codebook_size)
-    return {"exact_bins": exact, "vertex_error": err, "codebook_usage": usage}
+    """:class:`ReconstructionTally` of one batch."""
+    tally = ReconstructionTally()
+    tally.add(out, batch)
+    return tally.metrics(codebook_size)
 
 
-__all__.append("reconstruction_metrics")
+__all__ += ["ReconstructionTally", "reconstruction_metrics"]

@@ -347,6 +347,7 @@ def evaluate_autoencoder(checkpoint: str | Path, dataset: str | Path, split: str
     the whole split (mean over levels)."""
     import torch
 
+    from .autoencoder import ReconstructionTally
     from .checkpoint import build_models
     from .data import collate, load_training_houses
 
@@ -354,29 +355,12 @@ def evaluate_autoencoder(checkpoint: str | Path, dataset: str | Path, split: str
     cfg, ae, _ = build_models(ck, device)
     houses, _ = load_training_houses(dataset, split, cfg.transformer.max_segments)
     n = len(houses) if limit is None else min(limit, len(houses))
-    exact = total = 0
-    err_sum = 0.0
-    n_end = 0
-    used: list[set] = [set() for _ in range(ae.cfg.num_quantizers)]
+    tally = ReconstructionTally()
     with torch.no_grad():
         for s in range(0, n, batch_size):
             batch = collate([houses[i] for i in range(s, min(n, s + batch_size))], ae.cfg.n_bins).to(device)
-            out = ae(batch)
-            m = batch.mask
-            pred = out.logits.argmax(-1)
-            exact += int((pred == batch.bins)[m].sum())
-            total += int(m.sum()) * 6
-            centres = -1.0 + (pred.float() + 0.5) * 2.0 / ae.cfg.n_bins
-            err = (centres - batch.coords).reshape(*m.shape, 2, 3).norm(dim=-1)[m]
-            err_sum += float(err.sum())
-            n_end += err.numel()
-            idx = out.indices[m]
-            for q in range(len(used)):
-                used[q].update(idx[..., q].unique().tolist())
-    K = ae.cfg.codebook_size
-    return {"houses": n, "exact_bins": exact / max(total, 1), "vertex_error": err_sum / max(n_end, 1),
-            "codebook_usage": sum(len(u) for u in used) / (len(used) * K)}
-
+            tally.add(ae(batch), batch)
+    return {"houses": n, **tally.metrics(ae.cfg.codebook_size)}
 
 def finish_distributed() -> None:
     """Tear down torchrun's process group, if one was started."""
