@@ -17,7 +17,6 @@ from typing import Any
 
 import numpy as np
 
-from housewire_data.components import house_from_published_order
 from housewire_data.errors import UsageError
 from housewire_data.format import (
     FORMAT_VERSION,
@@ -26,12 +25,10 @@ from housewire_data.format import (
     HouseSet,
     atomic_write_bytes,
     is_samples_folder,
-    is_shard_file,
-    read_official_file,
-    read_shard,
     write_dataset,
     write_official_file,
 )
+from housewire_data.load import load_houses
 from housewire_data.order import apply_order
 
 from .checkpoint import build_models, load_checkpoint
@@ -109,13 +106,10 @@ def decode_sequences(ae, sequences: list[np.ndarray], order: str = "semantic", d
 def _read_house(path: Path) -> House:
     if not path.is_file():
         raise UsageError(f"{path}: no such house file")
-    if is_shard_file(path):
-        hs = read_shard(path)
-        if len(hs) != 1:
-            raise UsageError(f"{path}: holds {len(hs)} houses; --prefix takes a file of one house")
-        return hs[0]
-    v, l = read_official_file(path)
-    return house_from_published_order(v, l)
+    hs = load_houses(path)
+    if len(hs) != 1:
+        raise UsageError(f"{path}: holds {len(hs)} houses; --prefix takes a file of one house")
+    return hs[0]
 
 
 def prefix_tokens(ae, house: House, keep: str, order: str = "semantic", device="cpu") -> np.ndarray:
@@ -205,6 +199,7 @@ def sample_houses(
     _prepare_out(out, overwrite)
     houses: list[House] = []
     invalid: list[dict[str, Any]] = []
+    files: list[str] = []
     bar = tqdm(total=n, desc="sample", unit="house", disable=not progress)
     k = 0
     while len(houses) + len(invalid) < n:
@@ -216,7 +211,8 @@ def sample_houses(
             if d.house is None:
                 invalid.append({"index": index, "batch": k, "row": i, "segments": int(len(seqs[i])), "reason": d.problem})
             else:
-                write_official_file(out / f"{index:05d}.npz", d.house.vertices, d.house.lines)
+                files.append(f"{index:05d}.npz")
+                write_official_file(out / files[-1], d.house.vertices, d.house.lines)
                 houses.append(d.house)
             bar.update(1)
         k += 1
@@ -239,7 +235,7 @@ def sample_houses(
         "keep": keep if prefix is not None else None,
         "requested": n,
         "written": len(houses),
-        "files": [f"{i:05d}.npz" for i in range(n) if i not in {d["index"] for d in invalid}],
+        "files": files,
         "v1": "v1",
         "invalid": invalid,
     }
