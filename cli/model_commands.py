@@ -52,6 +52,14 @@ def _rank() -> int:
     return int(os.environ.get("RANK", "0"))
 
 
+def _steps(result) -> str:
+    """'step N, S s/step', without the time when this call trained no step (a finished run resumed)."""
+    import math
+
+    t = result.seconds_per_step
+    return f"step {result.step}" + ("" if math.isnan(t) else f", {t:.3f} s/step")
+
+
 def _report_autoencoder(result, data: Path) -> None:
     from housewire_model.train import evaluate_autoencoder, write_metrics
 
@@ -59,7 +67,7 @@ def _report_autoencoder(result, data: Path) -> None:
         return
     m = evaluate_autoencoder(result.checkpoint, data, limit=256)
     write_metrics(result.checkpoint.parent / "metrics.json", {"step": result.step, **m})
-    click.echo(f"autoencoder: {result.checkpoint} (step {result.step}, {result.seconds_per_step:.3f} s/step): "
+    click.echo(f"autoencoder: {result.checkpoint} ({_steps(result)}): "
                f"exact bins {m['exact_bins']:.2%}, mean vertex error {m['vertex_error']:.4f}, "
                f"codebook usage {m['codebook_usage']:.1%} on {m['houses']} training houses")
 
@@ -68,7 +76,7 @@ def _report_transformer(result) -> None:
     if _rank() != 0:
         return
     last = result.last
-    click.echo(f"transformer: {result.checkpoint} (step {result.step}, {result.seconds_per_step:.3f} s/step)"
+    click.echo(f"transformer: {result.checkpoint} ({_steps(result)})"
                + (f": loss {last['loss']:.4f}, token accuracy {last['accuracy']:.2%}" if last else ""))
     click.echo(f"next: hwire sample --checkpoint {result.checkpoint} -n 16 -o samples")
 
