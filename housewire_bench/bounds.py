@@ -13,6 +13,18 @@ Both bounds hold exactly (up to a relative safety margin for rounding):
   so W1 of the projections (exact by sorting) is at most W1 of the clouds
   (13 directions: the axes and the face and body diagonals). (The dual bound
   ``W1 >= mean_y d(y, X)`` was tried and never beat the projections on houses.)
+  Cheap (every pair at once) but loose: about 60 % of the exact value.
+* **EMD, a dual certificate from a coarse problem.** Kantorovich duality:
+  for any ``f`` on X's points and ``g`` on Y's with ``f(x) + g(y) <= |x - y|``,
+  ``W1 >= mean f + mean g``. Each cloud is clustered once into voxel cells
+  (centroids weighted by their share of points); the exact transport between
+  the two clusterings (POT, about a hundred points a side) gives cluster
+  potentials ``u``; ``f = u`` of each point's cluster, then two c-transforms
+  on the full cost matrix (``g(y) = min_x |x - y| - f(x)``, then
+  ``f(x) = min_y |x - y| - g(y)``) make the pair feasible, so the bound holds
+  whatever the coarse problem's accuracy. About 8 ms a pair at 1024 points
+  (an exact EMD takes about 200 ms) and about 92-94 % of the exact value on
+  synthetic houses.
 """
 
 from __future__ import annotations
@@ -23,7 +35,7 @@ import numpy as np
 from scipy import sparse
 from scipy.spatial import cKDTree
 
-__all__ = ["SAFETY", "VoxelCDBound", "ProjectionEMDBound"]
+__all__ = ["SAFETY", "VoxelCDBound", "ProjectionEMDBound", "voxel_clusters", "emd_dual_bound", "DualEMDBound"]
 
 #: Bounds are shrunk by this relative margin so floating-point rounding never
 #: lets a bound exceed the exact value it bounds.
@@ -90,9 +102,20 @@ class ProjectionEMDBound:
     DIRECTIONS = np.array([[1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 1, 0], [1, -1, 0], [1, 0, 1], [1, 0, -1],
                            [0, 1, 1], [0, 1, -1], [1, 1, 1], [1, 1, -1], [1, -1, 1], [-1, 1, 1]], float)
 
+    #: Quantile bins kept per direction: W1 in 1-D is the mean gap between the
+    #: sorted values; the gap between the means of ``K / QUANTILES`` consecutive
+    #: values is no larger (triangle inequality), so the bound stays valid, and on
+    #: houses at 1024 points 128 bins give the same pruning as all of them at an
+    #: eighth of the cost.
+    QUANTILES = 128
+
     def __init__(self, clouds: Sequence[np.ndarray]):
         dirs = self.DIRECTIONS / np.linalg.norm(self.DIRECTIONS, axis=1, keepdims=True)
-        self.S = np.stack([np.sort(c @ dirs.T, axis=0) for c in clouds])  # (N, K, D)
+        S = np.stack([np.sort(c @ dirs.T, axis=0) for c in clouds])  # (N, K, D)
+        k = S.shape[1]
+        if k > self.QUANTILES and k % self.QUANTILES == 0:
+            S = S.reshape(len(S), self.QUANTILES, k // self.QUANTILES, -1).mean(axis=2)
+        self.S = S
 
     def row(self, i: int) -> np.ndarray:
         """Lower bounds on W1(cloud i, cloud j) for every j.
@@ -102,3 +125,84 @@ class ProjectionEMDBound:
         (N,) float64
         """
         return np.abs(self.S - self.S[i][None]).mean(axis=1).max(axis=1) * (1 - SAFETY)
+
+
+def voxel_clusters(points: np.ndarray, size: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Points grouped by the cube of side ``size`` they fall in.
+
+    Parameters
+    ----------
+    points : (K, 3) float64
+    size : float
+
+    Returns
+    -------
+    labels : (K,) int64
+        Each point's cluster.
+    centroids : (C, 3) float64
+        The mean of each cluster's points.
+    weights : (C,) float64
+        Each cluster's share of the points (summing to 1).
+    """
+    key = np.floor(points / size).astype(np.int64)
+    _, labels = np.unique(key, axis=0, return_inverse=True)
+    labels = labels.reshape(-1)
+    counts = np.bincount(labels)
+    cent = np.zeros((len(counts), 3))
+    np.add.at(cent, labels, points)
+    return labels, cent / counts[:, None], counts / len(points)
+
+
+def emd_dual_bound(x: np.ndarray, y: np.ndarray, clusters_x: tuple, clusters_y: tuple) -> float:
+    """A lower bound on exact W1 between equal-size clouds, from a feasible dual.
+
+    Parameters
+    ----------
+    x, y : (K, 3) float64
+    clusters_x, clusters_y : tuple
+        :func:`voxel_clusters` of each cloud.
+
+    Returns
+    -------
+    float
+        ``mean f + mean g`` for potentials with ``f(x) + g(y) <= |x - y|``
+        for every pair of points (see the module docstring), shrunk by the
+        rounding margin.
+    """
+    import ot
+    from scipy.spatial.distance import cdist
+
+    lx, cx, wx = clusters_x
+    _, cy, wy = clusters_y
+    _, log = ot.emd(wx, wy, cdist(cx, cy), log=True)
+    f = log["u"][lx]
+    m = cdist(x, y)
+    m -= f[:, None]
+    g = m.min(axis=0)  # g(y) = min_x |x - y| - f(x)
+    m -= g[None, :]
+    f = m.min(axis=1) + f  # f(x) = min_y |x - y| - g(y)
+    return float(f.mean() + g.mean()) * (1 - SAFETY) - 1e-12
+
+
+class DualEMDBound:
+    """Dual lower bounds on exact W1 for chosen pairs of a set of clouds.
+
+    Parameters
+    ----------
+    clouds : sequence of (K, 3) float64
+    cells : int, optional
+        Voxel cells across the clouds' common extent (10: cubes of side 0.2 for
+        houses in [-1, 1], about 170 clusters a house at 1024 points; finer is
+        tighter and slower).
+    """
+
+    def __init__(self, clouds: Sequence[np.ndarray], cells: int = 10):
+        allpts = np.concatenate([c.reshape(-1, 3) for c in clouds]) if len(clouds) else np.zeros((1, 3))
+        span = float(np.max(allpts.max(axis=0) - allpts.min(axis=0))) or 1.0
+        self.size = span / cells
+        self.clouds = clouds
+        self.clusters = [voxel_clusters(c, self.size) for c in clouds]
+
+    def pair(self, i: int, j: int) -> float:
+        """The bound on W1(cloud i, cloud j)."""
+        return emd_dual_bound(self.clouds[i], self.clouds[j], self.clusters[i], self.clusters[j])

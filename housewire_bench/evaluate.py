@@ -11,7 +11,7 @@ from typing import Sequence
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .bounds import ProjectionEMDBound, VoxelCDBound
+from .bounds import DualEMDBound, ProjectionEMDBound, VoxelCDBound
 from .cache import PairCache, cloud_hash
 from .chamfer import chamfer_bruteforce_torch, chamfer_trees
 from .connectivity import component_count, component_kld, cvp
@@ -59,6 +59,7 @@ def point_clouds(houses: Sequence[tuple[np.ndarray, np.ndarray]], config: BenchC
 # Worker state, inherited through fork: the clouds and lazily built trees.
 _CLOUDS: list[np.ndarray] = []
 _TREES: dict[int, cKDTree] = {}
+_DUALS: list[DualEMDBound] = []
 
 
 def cloud_tree(i: int) -> cKDTree:
@@ -77,21 +78,33 @@ def _emd_chunk(pairs):
     return [emd_exact(_CLOUDS[i], _CLOUDS[j]) for i, j in pairs]
 
 
-class ExactDistances:
-    """Exact distances for lists of pairs: the disk cache first, then a process pool."""
+def _dual_chunk(job):
+    level, pairs = job
+    return [_DUALS[level].pair(i, j) for i, j in pairs]
 
-    def __init__(self, metric: str, clouds, config: BenchConfig):
+
+class ExactDistances:
+    """Exact distances for lists of pairs: the disk cache first, then a process pool.
+
+    With ``duals`` (EMD: dual bounds from coarse to fine), :meth:`refiners`
+    gives one function per bound from lists of pairs to values, computed in the
+    same pool.
+    """
+
+    def __init__(self, metric: str, clouds, config: BenchConfig, duals: Sequence[DualEMDBound] = ()):
         self.metric, self.config = metric, config
         self.hashes = [cloud_hash(c) for c in clouds]
         self.cache = PairCache(config.cache, metric)
         self.workers = config.workers or os.cpu_count() or 1
         self.pool = None
         self.computed = 0
+        self.bounded = [0] * len(duals)
         self.clouds = clouds
+        self.duals = list(duals)
 
     def __enter__(self):
-        global _CLOUDS, _TREES
-        _CLOUDS, _TREES = self.clouds, {}
+        global _CLOUDS, _TREES, _DUALS
+        _CLOUDS, _TREES, _DUALS = self.clouds, {}, self.duals
         if self.workers > 1 and not (self.metric == "cd" and self.config.device != "cpu"):
             import multiprocessing as mp
 
@@ -123,26 +136,52 @@ class ExactDistances:
                 y = np.stack([_CLOUDS[j] for _, j in batch])
                 out += chamfer_bruteforce_torch(x, y, device=self.config.device).tolist()
             return out
-        fn = _cd_chunk if self.metric == "cd" else _emd_chunk
+        return self._map(_cd_chunk if self.metric == "cd" else _emd_chunk, pairs)
+
+    def refiners(self) -> list:
+        """One function per dual bound: pairs to bounds (not cached: cheap next to exact values)."""
+
+        def make(level):
+            def bounds(pairs):
+                self.bounded[level] += len(pairs)
+                return self._map(_dual_chunk, pairs, level)
+
+            return bounds
+
+        return [make(level) for level in range(len(self.duals))]
+
+    def _map(self, fn, pairs, level=None):
         if self.pool is None or len(pairs) < 2 * self.workers:
-            return fn(pairs)
+            return fn(pairs) if level is None else fn((level, pairs))
         size = max(1, min(64, len(pairs) // (4 * self.workers)))
         chunks = [pairs[s : s + size] for s in range(0, len(pairs), size)]
+        if level is not None:
+            chunks = [(level, c) for c in chunks]
         return [v for part in self.pool.map(fn, chunks) for v in part]
 
 
+#: Voxel cells of the EMD dual bounds, coarse to fine (see ``bounds.DualEMDBound``):
+#: measured at 1024 points, about 92 % and 97 % of the exact value, 10 and 20 ms a pair.
+DUAL_CELLS = (8, 20)
+
+
 def _set_metrics(metric: str, clouds, n_ref: int, n_gen: int, config: BenchConfig) -> tuple[dict, dict]:
-    with ExactDistances(metric, clouds, config) as exact:
+    duals = [DualEMDBound(clouds, cells) for cells in DUAL_CELLS] if metric == "emd" and config.prune else []
+    with ExactDistances(metric, clouds, config, duals) as exact:
         if config.prune:
             if metric == "cd":
                 bound = VoxelCDBound(clouds, [cloud_tree(i) for i in range(len(clouds))])
             else:
                 bound = ProjectionEMDBound(clouds)
-            nb, _ = pruned_neighbours(n_ref, n_gen, bound.row, exact, progress=config.progress, desc=f"exact {metric.upper()}")
+            nb, _ = pruned_neighbours(n_ref, n_gen, bound.row, exact, progress=config.progress,
+                                      desc=f"exact {metric.upper()}", refine=exact.refiners(),
+                                      min_round=4 * exact.workers)
         else:
             nb, _ = full_neighbours(n_ref, n_gen, exact)
         n = n_ref + n_gen
         info = {"pairs_total": n * (n - 1) // 2, "pairs_computed": exact.computed}
+        if duals:
+            info["pairs_bounded"] = dict(zip([f"dual-{c}" for c in DUAL_CELLS], exact.bounded))
     return from_neighbours(nb), info
 
 

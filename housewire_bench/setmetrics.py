@@ -45,13 +45,20 @@ def one_nn_accuracy(m_rr: np.ndarray, m_gg: np.ndarray, m_gr: np.ndarray) -> flo
 class Neighbours:
     """For every shape of the union (references first, then samples): its nearest
     reference and its nearest sample (itself excluded), distances and indices
-    within their own sets."""
+    within their own sets.
+
+    A pruned search leaves out what the metrics do not use (NaN distances, -1
+    indices: a reference's nearest reference, a sample's nearest sample) and
+    gives ``nearest_is_ref`` instead: whether the shape's nearest other shape
+    in the union is a reference.
+    """
 
     n_ref: int
     d_ref: np.ndarray
     i_ref: np.ndarray
     d_gen: np.ndarray
     i_gen: np.ndarray
+    nearest_is_ref: np.ndarray | None = None
 
 
 def neighbours_from_matrices(m_rr: np.ndarray, m_gg: np.ndarray, m_gr: np.ndarray) -> Neighbours:
@@ -71,7 +78,7 @@ def from_neighbours(nb: Neighbours) -> dict[str, float]:
     cov = 100.0 * len(np.unique(nb.i_ref[nr:])) / nr
     mmd = float(np.mean(nb.d_gen[:nr]))
     # a reference wins a tie against a sample: it comes first in the union
-    nearest_is_ref = nb.d_ref <= nb.d_gen
+    nearest_is_ref = nb.d_ref <= nb.d_gen if nb.nearest_is_ref is None else nb.nearest_is_ref
     is_ref = np.arange(len(nb.d_ref)) < nr
     nna = 100.0 * float(np.mean(nearest_is_ref == is_ref))
     return {"COV": cov, "MMD": mmd, "1-NN": nna}

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from housewire_bench.bounds import ProjectionEMDBound, VoxelCDBound
+from housewire_bench.bounds import DualEMDBound, ProjectionEMDBound, VoxelCDBound
 from housewire_bench.chamfer import chamfer_distance
 from housewire_bench.emd import emd_exact
 from housewire_bench.search import full_neighbours, pruned_neighbours
@@ -65,6 +65,16 @@ def clouds_of_shapes(n, k, seed):
     return out
 
 
+def assert_same_neighbours(pruned, full):
+    """What the metrics use is identical: nearest sample of each reference, nearest
+    reference of each sample (distances and indices), and the 1-NN outcome."""
+    nr = full.n_ref
+    assert from_neighbours(pruned) == from_neighbours(full)
+    assert np.array_equal(pruned.d_gen[:nr], full.d_gen[:nr]) and np.array_equal(pruned.i_gen[:nr], full.i_gen[:nr])
+    assert np.array_equal(pruned.d_ref[nr:], full.d_ref[nr:]) and np.array_equal(pruned.i_ref[nr:], full.i_ref[nr:])
+    assert np.array_equal(pruned.nearest_is_ref, full.d_ref <= full.d_gen)
+
+
 @pytest.mark.parametrize("metric", ["cd", "emd"])
 def test_pruned_equals_unpruned(metric):
     for seed in range(3):
@@ -82,6 +92,59 @@ def test_pruned_equals_unpruned(metric):
             lb = bound.row(i)
             assert np.all(lb[np.arange(18) != i] <= d[i][np.arange(18) != i])
         pruned, memo = pruned_neighbours(8, 10, bound.row, exact)
-        assert from_neighbours(pruned) == from_neighbours(full)
-        assert np.array_equal(pruned.i_ref, full.i_ref) and np.array_equal(pruned.i_gen, full.i_gen)
+        assert_same_neighbours(pruned, full)
         assert len(memo) <= 18 * 17 // 2
+
+
+def test_dual_emd_bound_is_a_valid_bound():
+    clouds = clouds_of_shapes(10, 64, 7)
+    dual = DualEMDBound(clouds)
+    for i in range(10):
+        for j in range(i + 1, 10):
+            w = emd_exact(clouds[i], clouds[j])
+            assert dual.pair(i, j) <= w and dual.pair(j, i) <= w
+            assert dual.pair(i, j) > 0.8 * w
+    # a cloud against itself: the bound is (up to rounding) zero
+    assert abs(dual.pair(3, 3)) < 1e-9
+
+
+def test_dual_emd_bound_is_tight_on_houses(official_dir):
+    from housewire_bench.evaluate import BenchConfig, point_clouds
+    from housewire_bench.inputs import load_wireframes
+
+    clouds = point_clouds(load_wireframes(official_dir).houses, BenchConfig(points=256, progress=False))
+    dual, proj = DualEMDBound(clouds), ProjectionEMDBound(clouds)
+    r_dual, r_proj = [], []
+    for i in range(len(clouds)):
+        row = proj.row(i)
+        for j in range(i + 1, len(clouds)):
+            w = emd_exact(clouds[i], clouds[j])
+            b = dual.pair(i, j)
+            assert b <= w
+            r_dual.append(b / w)
+            r_proj.append(row[j] / w)
+    # on wireframes the projections are loose and the certificate is not
+    assert np.median(r_dual) > 0.85 and np.median(r_dual) > np.median(r_proj) + 0.15
+
+
+def test_pruned_with_refinement_equals_unpruned():
+    for seed in range(3):
+        clouds = clouds_of_shapes(18, 48, seed)
+        # ties at distance 0: two equal references, a sample equal to a reference, two equal samples
+        clouds[5] = clouds[2].copy()
+        clouds[12] = clouds[3].copy()
+        clouds[15] = clouds[9].copy()
+        calls = {"exact": 0}
+
+        def exact(pairs):
+            calls["exact"] += len(pairs)
+            return [emd_exact(clouds[i], clouds[j]) for i, j in pairs]
+
+        dual = DualEMDBound(clouds)
+        full, _ = full_neighbours(8, 10, exact)
+        n_full = calls["exact"]
+        calls["exact"] = 0
+        pruned, _ = pruned_neighbours(8, 10, ProjectionEMDBound(clouds).row, exact,
+                                      refine=(lambda pairs: [dual.pair(i, j) for i, j in pairs],))
+        assert_same_neighbours(pruned, full)
+        assert calls["exact"] < n_full
