@@ -56,7 +56,8 @@ def trace_outline(mask: np.ndarray) -> np.ndarray:
     (K, 2) float64
         ``(row, col)`` of each corner, walked with the inside on the right.
     """
-    m = np.pad(mask.astype(np.uint8), 1)
+    m = np.zeros((mask.shape[0] + 2, mask.shape[1] + 2), dtype=np.uint8)  # a one-pixel frame (np.pad is slow)
+    m[1:-1, 1:-1] = mask
     # the 2 x 2 window at each lattice point as 4 bits: a (up-left) 1, b (up-right) 2, c 4, d 8
     code = m[:-1, :-1] + 2 * m[:-1, 1:] + 4 * m[1:, :-1] + 8 * m[1:, 1:]
     corner = _IS_CORNER[code]
