@@ -1,6 +1,7 @@
 """hwire bench's exact, pruned metrics against the field's brute force, in one process.
 
     .venv/bin/python benchmarks/metrics.py [--n 128] [--points 2048] [--full] [--emd-n 500 --emd-points 1024]
+                                           [--emd-check 24]
 
 Part 1 (CD): the same N samples vs N references. The baseline is a
 PointFlow-style brute force: every pair's CD by a batched torch distance
@@ -13,6 +14,11 @@ random subset of the pairs and extrapolated (said so in the output).
 
 Part 2: the wall time of every metric, EMD included (exact, POT), for
 ``--emd-n`` vs ``--emd-n`` houses at ``--emd-points`` points (0 to skip).
+
+Part 3 (``--emd-check N``, 0 to skip): EMD for N vs N houses at
+``--emd-points`` points, pruned (projection bound, then the two dual
+certificates) against every pair exact, in the same run: the speed ratio and
+the largest difference of every EMD metric (target: none).
 """
 
 from __future__ import annotations
@@ -59,6 +65,7 @@ def main() -> None:
     ap.add_argument("--subset", type=int, default=256, help="pairs timed for the extrapolated baseline")
     ap.add_argument("--emd-n", type=int, default=500)
     ap.add_argument("--emd-points", type=int, default=1024)
+    ap.add_argument("--emd-check", type=int, default=24, help="N vs N: pruned EMD against every pair exact")
     ap.add_argument("--workers", type=int, default=None)
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
@@ -113,6 +120,21 @@ def main() -> None:
             print(f"all metrics, {args.emd_n} vs {args.emd_n} houses at {args.emd_points} points: {dt:.0f} s "
                   f"(target: under 600 s); exact pairs: " + ", ".join(f"{k} {v['pairs_computed']}/{v['pairs_total']}" for k, v in info2.items()))
             print("  " + ", ".join(f"{k} {v:.3f}" for k, v in m.items()))
+        if args.emd_check:
+            k = args.emd_check
+            hs3 = houses(2 * k, tmp, seed=2)
+            res = {}
+            for prune in (False, True):
+                cfg3 = BenchConfig(points=args.emd_points, metrics=("emd",), workers=args.workers, prune=prune, progress=False)
+                t = time.perf_counter()
+                res[prune] = (*evaluate(hs3[k:], hs3[:k], cfg3), time.perf_counter() - t)
+            (m_full, _, t_full), (m_pruned, i_pruned, t_pruned) = res[False], res[True]
+            print(f"EMD, {k} vs {k} houses at {args.emd_points} points: every pair exact {t_full:.1f} s, pruned "
+                  f"{t_pruned:.1f} s ({t_full / t_pruned:.1f}x faster; {i_pruned['emd']['pairs_computed']} of "
+                  f"{i_pruned['emd']['pairs_total']} pairs exact, certificates {i_pruned['emd']['pairs_bounded']})")
+            for key in m_full:
+                print(f"  {key}: pruned {m_pruned[key]:.9f}, every pair {m_full[key]:.9f}, "
+                      f"difference {abs(m_pruned[key] - m_full[key]):.3g}")
 
 
 if __name__ == "__main__":

@@ -161,7 +161,7 @@ class ExactDistances:
 
 
 #: Voxel cells of the EMD dual bounds, coarse to fine (see ``bounds.DualEMDBound``):
-#: measured at 1024 points, about 92 % and 97 % of the exact value, 10 and 20 ms a pair.
+#: measured at 1024 points, about 92 % and 97 % of the exact value, 7 and 20 ms a pair.
 DUAL_CELLS = (8, 20)
 
 
