@@ -27,7 +27,7 @@ from .plan_codes import (
     ROOM_TYPES,
 )
 
-__all__ = ["PLAN_SIZE", "TINY_ROOM_PIXELS", "Plan", "decode_png", "check_plan", "read_plan", "plan_id_from_name", "encode_png"]
+__all__ = ["PLAN_SIZE", "TINY_ROOM_PIXELS", "Plan", "decode_png", "check_plan", "check_channels", "read_plan", "plan_id_from_name", "encode_png"]
 
 PLAN_SIZE = 256
 #: Rooms smaller than this many pixels are reported as tiny.
@@ -122,10 +122,15 @@ def check_plan(rgba: np.ndarray) -> tuple[list[str], list[str]]:
     -------
     errors, warnings : list of str
     """
+    # contiguous channels: every test reads them whole
+    return check_channels(*np.moveaxis(rgba, -1, 0).copy())
+
+
+def check_channels(boundary: np.ndarray, category: np.ndarray, instance: np.ndarray,
+                   inside: np.ndarray) -> tuple[list[str], list[str]]:
+    """:func:`check_plan` on the four channels, each ``(256, 256) uint8`` (not modified)."""
     errors: list[str] = []
     warnings: list[str] = []
-    # contiguous channels: every test below reads them whole
-    boundary, category, instance, inside = np.moveaxis(rgba, -1, 0).copy()
     # value sets by table lookup: one pass over each channel
     if not _OK_BOUNDARY[boundary].all():
         errors.append(f"boundary channel has values {_bad_values(boundary, (0, 127, 255))[:8]}, expected 0, 127 or 255")
@@ -201,9 +206,9 @@ def read_plan(path: str | Path) -> Plan:
     except OSError as e:
         raise ReadError(f"{path}: cannot read ({e.strerror or e})") from None
     rgba = decode_png(data, str(path))
-    errors, warnings = check_plan(rgba)
+    boundary, category, instance, inside = np.moveaxis(rgba, -1, 0).copy()
+    errors, warnings = check_channels(boundary, category, instance, inside)
     if errors:
         raise PlanError(f"{path}: {errors[0]}" + (f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""))
-    boundary, category, instance, inside = np.moveaxis(rgba, -1, 0).copy()
     return Plan(boundary=boundary, category=category, instance=instance, inside=inside,
                 plan_id=plan_id_from_name(path), warnings=tuple(warnings))
