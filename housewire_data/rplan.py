@@ -96,12 +96,6 @@ def encode_png(rgba: np.ndarray) -> bytes:
     return buf.getvalue()
 
 
-_OK_BOUNDARY = np.zeros(256, dtype=bool)
-_OK_BOUNDARY[[0, BOUNDARY_EXTERIOR_WALL, BOUNDARY_FRONT_DOOR]] = True
-_OK_INSIDE = np.zeros(256, dtype=bool)
-_OK_INSIDE[[0, INSIDE]] = True
-
-
 def _present(arr: np.ndarray) -> np.ndarray:
     """The values a uint8 array holds (a bincount: far faster than np.unique here)."""
     return np.flatnonzero(np.bincount(arr.ravel(), minlength=256))
@@ -131,19 +125,19 @@ def check_channels(boundary: np.ndarray, category: np.ndarray, instance: np.ndar
     """:func:`check_plan` on the four channels, each ``(256, 256) uint8`` (not modified)."""
     errors: list[str] = []
     warnings: list[str] = []
-    # value sets by table lookup: one pass over each channel
-    if not _OK_BOUNDARY[boundary].all():
+    # value sets by comparisons (vectorized on uint8: far faster than a table lookup)
+    wall = boundary == BOUNDARY_EXTERIOR_WALL
+    door = boundary == BOUNDARY_FRONT_DOOR
+    if np.any((boundary != 0) & ~wall & ~door):
         errors.append(f"boundary channel has values {_bad_values(boundary, (0, 127, 255))[:8]}, expected 0, 127 or 255")
     if category.max() > INTERIOR_DOOR:
         errors.append(f"category channel has unknown values {_bad_values(category, range(0, 18))[:8]} (codes are 0-17)")
-    if not _OK_INSIDE[inside].all():
+    if np.any((inside != 0) & (inside != INSIDE)):
         errors.append(f"inside channel has values {_bad_values(inside, (0, INSIDE))[:8]}, expected 0 or 255")
     if errors:
         return errors, warnings
     if not boundary.any():
         return ["no exterior wall: the boundary channel is empty"], warnings
-    wall = boundary == BOUNDARY_EXTERIOR_WALL
-    door = boundary == BOUNDARY_FRONT_DOOR
     if np.any(category[wall] != EXTERIOR_WALL) or np.any(category[door] != FRONT_DOOR):
         errors.append("category and boundary disagree (boundary 127 must be category 14, 255 must be 15)")
     if np.any((boundary > 0) & (inside > 0)):
@@ -152,7 +146,11 @@ def check_channels(boundary: np.ndarray, category: np.ndarray, instance: np.ndar
     if n == 0:
         errors.append("no rooms: the instance channel is empty")
         return errors, warnings
-    sizes = np.bincount(instance.ravel(), minlength=n + 1)
+    # rooms lie in the bounding box of the instance channel: count there
+    r, c = np.flatnonzero(instance.any(1)), np.flatnonzero(instance.any(0))
+    rooms_box = (slice(r[0], r[-1] + 1), slice(c[0], c[-1] + 1))
+    instance_box = instance[rooms_box]
+    sizes = np.bincount(instance_box.ravel(), minlength=n + 1)
     ids = np.flatnonzero(sizes[1:]) + 1
     if len(ids) != n:
         missing = sorted(set(range(1, n + 1)) - set(ids.tolist()))
@@ -160,7 +158,8 @@ def check_channels(boundary: np.ndarray, category: np.ndarray, instance: np.ndar
     room = instance > 0
     if np.any(room & (inside == 0)):
         errors.append(f"{int(np.sum(room & (inside == 0)))} room pixels lie outside the inside mask")
-    cats = category[room].astype(np.int64) * 256 + instance[room]
+    in_room = instance_box > 0
+    cats = category[rooms_box][in_room].astype(np.int64) * 256 + instance_box[in_room]
     pairs = np.flatnonzero(np.bincount(cats, minlength=1))
     if len(pairs) != len(ids):
         errors.append("an instance covers more than one room category")
@@ -182,9 +181,9 @@ def check_channels(boundary: np.ndarray, category: np.ndarray, instance: np.ndar
         warnings.append(f"tiny rooms {tiny.tolist()} (under {TINY_ROOM_PIXELS} pixels)")
     doors, nd = ndimage.label(category == INTERIOR_DOOR)
     if nd:
-        areas = np.bincount(doors.ravel())[1:]
+        # a door region is rectangular when it fills its bounding box
         boxes = ndimage.find_objects(doors)
-        merged = sum(1 for a, b in zip(areas, boxes) if a != (b[0].stop - b[0].start) * (b[1].stop - b[1].start))
+        merged = sum(1 for k, b in enumerate(boxes, 1) if not (doors[b] == k).all())
         if merged:
             warnings.append(f"{merged} non-rectangular door regions (merged doors)")
     return errors, warnings
