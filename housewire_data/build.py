@@ -87,12 +87,21 @@ def prism(outline_xy: np.ndarray, h: float, base: int = 0) -> tuple[np.ndarray, 
         Floor ring, ceiling ring, one vertical per corner.
     """
     k = len(outline_xy)
-    floor = np.column_stack([outline_xy, np.full(k, -h / 2)])
-    ceil = np.column_stack([outline_xy, np.full(k, h / 2)])
-    i = np.arange(k)
-    ring = np.column_stack([i, (i + 1) % k])
-    lines = np.vstack([ring, ring + k, np.column_stack([i, i + k])]) + base
-    return np.vstack([floor, ceil]), lines
+    # filled in place: a handful of small numpy calls instead of stacking (hot path)
+    v = np.empty((2 * k, 3))
+    v[:k, :2] = outline_xy
+    v[k:, :2] = outline_xy
+    v[:k, 2] = -h / 2
+    v[k:, 2] = h / 2
+    i = np.arange(base, base + k, dtype=np.int64)
+    lines = np.empty((3 * k, 2), dtype=np.int64)
+    lines[:k, 0] = i
+    lines[: k - 1, 1] = i[1:]
+    lines[k - 1, 1] = base
+    lines[k : 2 * k] = lines[:k] + k
+    lines[2 * k :, 0] = i
+    lines[2 * k :, 1] = i + k
+    return v, lines
 
 
 def _valid_outline(xy: np.ndarray) -> bool:
