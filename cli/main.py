@@ -348,7 +348,9 @@ def bench_cmd(samples, reference, split, points, sampling, seed, normalize, metr
         notes.append(f"{len(gen.invalid)} invalid samples left out (listed in --json); first: "
                      f"{gen.invalid[0]['file']}: {gen.invalid[0]['reason']}")
     for m, i in info.items():
-        notes.append(f"exact {m.upper()}: {i['pairs_computed']} of {i['pairs_total']} pairs computed (the rest pruned or cached)")
+        bounded = "".join(f", {v} bounded by the {k} certificate" for k, v in i.get("pairs_bounded", {}).items())
+        notes.append(f"exact {m.upper()}: {i['pairs_computed']} of {i['pairs_total']} pairs computed "
+                     f"(the rest pruned or cached{bounded})")
     nov = None
     if novelty_train is not None:
         from housewire_bench.novelty import novelty, novelty_figures
