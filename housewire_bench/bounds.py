@@ -22,9 +22,10 @@ Both bounds hold exactly (up to a relative safety margin for rounding):
   potentials ``u``; ``f = u`` of each point's cluster, then two c-transforms
   on the full cost matrix (``g(y) = min_x |x - y| - f(x)``, then
   ``f(x) = min_y |x - y| - g(y)``) make the pair feasible, so the bound holds
-  whatever the coarse problem's accuracy. About 8 ms a pair at 1024 points
-  (an exact EMD takes about 200 ms) and about 92-94 % of the exact value on
-  synthetic houses.
+  whatever the coarse problem's accuracy. On synthetic houses at 1024 points,
+  with 8 cells across (about 130 clusters a house): about 7 ms a pair and
+  92 % of the exact value; with 20 cells (about 400 clusters): about 20 ms
+  and 97 %. An exact EMD takes about 200 ms.
 """
 
 from __future__ import annotations
