@@ -43,6 +43,15 @@ __all__ = ["SAFETY", "VoxelCDBound", "ProjectionEMDBound", "voxel_clusters", "em
 SAFETY = 1e-9
 
 
+def _extent(clouds: Sequence[np.ndarray]) -> tuple[np.ndarray, float]:
+    """The clouds' common lower corner (3,) and largest side (1 where they are empty or a point)."""
+    if not len(clouds):
+        return np.zeros(3), 1.0
+    lo = np.min([c.reshape(-1, 3).min(axis=0) for c in clouds], axis=0)
+    hi = np.max([c.reshape(-1, 3).max(axis=0) for c in clouds], axis=0)
+    return lo, float(np.max(hi - lo)) or 1.0
+
+
 class VoxelCDBound:
     """Lower bounds on CD between every pair of a set of clouds.
 
@@ -60,9 +69,7 @@ class VoxelCDBound:
                  memory: float = 1e9):
         if grid is None:
             grid = int(max(12, min(36, (memory / 8 / max(len(clouds), 1)) ** (1 / 3))))
-        allpts = np.concatenate([c.reshape(-1, 3) for c in clouds]) if len(clouds) else np.zeros((1, 3))
-        lo, hi = allpts.min(axis=0), allpts.max(axis=0)
-        span = float(np.max(hi - lo)) or 1.0
+        lo, span = _extent(clouds)
         lo = lo - 1e-6 * span
         size = span * (1 + 2e-6) / grid
         self.lo, self.size, self.grid = lo, size, grid
@@ -198,9 +205,7 @@ class DualEMDBound:
     """
 
     def __init__(self, clouds: Sequence[np.ndarray], cells: int = 10):
-        allpts = np.concatenate([c.reshape(-1, 3) for c in clouds]) if len(clouds) else np.zeros((1, 3))
-        span = float(np.max(allpts.max(axis=0) - allpts.min(axis=0))) or 1.0
-        self.size = span / cells
+        self.size = _extent(clouds)[1] / cells
         self.clouds = clouds
         self.clusters = [voxel_clusters(c, self.size) for c in clouds]
 

@@ -4,6 +4,7 @@ neighbours, COV / MMD / 1-NN, connectivity; the numbers of the paper's Table 1."
 from __future__ import annotations
 
 import dataclasses
+import functools
 import os
 from dataclasses import dataclass
 from typing import Sequence
@@ -78,8 +79,7 @@ def _emd_chunk(pairs):
     return [emd_exact(_CLOUDS[i], _CLOUDS[j]) for i, j in pairs]
 
 
-def _dual_chunk(job):
-    level, pairs = job
+def _dual_chunk(level, pairs):
     return [_DUALS[level].pair(i, j) for i, j in pairs]
 
 
@@ -144,19 +144,17 @@ class ExactDistances:
         def make(level):
             def bounds(pairs):
                 self.bounded[level] += len(pairs)
-                return self._map(_dual_chunk, pairs, level)
+                return self._map(functools.partial(_dual_chunk, level), pairs)
 
             return bounds
 
         return [make(level) for level in range(len(self.duals))]
 
-    def _map(self, fn, pairs, level=None):
+    def _map(self, fn, pairs):
         if self.pool is None or len(pairs) < 2 * self.workers:
-            return fn(pairs) if level is None else fn((level, pairs))
+            return fn(pairs)
         size = max(1, min(64, len(pairs) // (4 * self.workers)))
         chunks = [pairs[s : s + size] for s in range(0, len(pairs), size)]
-        if level is not None:
-            chunks = [(level, c) for c in chunks]
         return [v for part in self.pool.map(fn, chunks) for v in part]
 
 

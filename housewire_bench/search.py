@@ -249,7 +249,7 @@ def _run(searches: list[_Search], exact, memo: dict, progress: bool, desc: str, 
 
 
 def pruned_knn(queries: np.ndarray, candidates: np.ndarray, k: int, lower_bound_row, exact, memo: dict | None = None,
-               progress: bool = False, desc: str = "pairs", refine=()) -> list[list[tuple[float, int]]]:
+               progress: bool = False, desc: str = "pairs") -> list[list[tuple[float, int]]]:
     """The ``k`` nearest candidates of each query, exactly: ``[(distance, candidate), ...]`` per query."""
     memo = {} if memo is None else memo
     searches = []
@@ -257,7 +257,7 @@ def pruned_knn(queries: np.ndarray, candidates: np.ndarray, k: int, lower_bound_
         lb = lower_bound_row(int(u))
         keep = candidates[candidates != u]
         searches.append(_Search(int(u), keep, lb[keep], k))
-    _run(searches, exact, memo, progress, desc, refine)
+    _run(searches, exact, memo, progress, desc)
     return [s.found for s in searches]
 
 
