@@ -36,7 +36,7 @@ import numpy as np
 from scipy import sparse
 from scipy.spatial import cKDTree
 
-__all__ = ["SAFETY", "VoxelCDBound", "zonotope_radius", "ProjectionEMDBound", "Clusters", "voxel_clusters", "emd_dual_bound", "DualEMDBound"]
+__all__ = ["SAFETY", "VoxelCDBound", "zonotope_radius", "ProjectionEMDBound", "Clusters", "voxel_clusters", "emd_dual_potentials", "emd_dual_bound", "DualEMDBound"]
 
 #: Bounds are shrunk by this relative margin so floating-point rounding never
 #: lets a bound exceed the exact value it bounds.
@@ -221,6 +221,7 @@ class Clusters(NamedTuple):
     """A cloud grouped into clusters, its points sorted by cluster (see :func:`voxel_clusters`)."""
 
     points: np.ndarray  # (K, 3) float64, cluster c is points[offsets[c]:offsets[c + 1]]
+    order: np.ndarray  # (K,) int64, points = the cloud[order]
     labels: np.ndarray  # (K,) int64, the cluster of each sorted point
     offsets: np.ndarray  # (C + 1,) int64
     centroids: np.ndarray  # (C, 3) float64, the mean of each cluster's points
@@ -255,11 +256,12 @@ def voxel_clusters(points: np.ndarray, size: float) -> Clusters:
     # widened by a rounding margin, so the c-transform's pruning never skips a true minimum
     radii = radii * (1 + 1e-12) + 1e-15
     offsets = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
-    return Clusters(np.ascontiguousarray(pts), lab, offsets, cent, counts / len(points), radii)
+    return Clusters(np.ascontiguousarray(pts), order, lab, offsets, cent, counts / len(points), radii)
 
 
-def emd_dual_bound(x: Clusters, y: Clusters) -> float:
-    """A lower bound on exact W1 between equal-size clouds, from a feasible dual.
+def emd_dual_potentials(x: Clusters, y: Clusters) -> tuple[float, np.ndarray]:
+    """A lower bound on exact W1 between equal-size clouds, from a feasible dual, and its
+    potentials on the second cloud.
 
     Parameters
     ----------
@@ -268,10 +270,13 @@ def emd_dual_bound(x: Clusters, y: Clusters) -> float:
 
     Returns
     -------
-    float
+    bound : float
         ``mean f + mean g`` for potentials with ``f(x) + g(y) <= |x - y|``
         for every pair of points (see the module docstring), shrunk by the
         rounding margin.
+    g : (K,) float64
+        ``g`` at each point of the second cloud, in the cloud's own order (a warm
+        start for the exact matching, ``assignment.min_cost_matching``).
     """
     import ot
     from scipy.spatial.distance import cdist
@@ -282,7 +287,14 @@ def emd_dual_bound(x: Clusters, y: Clusters) -> float:
     f = log["u"][x.labels]
     g = c_transform(x.points, x.offsets, x.centroids, x.radii, f, y.points)  # g(y) = min_x |x - y| - f(x)
     f = c_transform(y.points, y.offsets, y.centroids, y.radii, g, x.points)  # f(x) = min_y |x - y| - g(y)
-    return float(f.mean() + g.mean()) * (1 - SAFETY) - 1e-12
+    g_own = np.empty_like(g)
+    g_own[y.order] = g
+    return float(f.mean() + g.mean()) * (1 - SAFETY) - 1e-12, g_own
+
+
+def emd_dual_bound(x: Clusters, y: Clusters) -> float:
+    """The bound of :func:`emd_dual_potentials` alone."""
+    return emd_dual_potentials(x, y)[0]
 
 
 class DualEMDBound:
@@ -306,3 +318,7 @@ class DualEMDBound:
     def pair(self, i: int, j: int) -> float:
         """The bound on W1(cloud i, cloud j)."""
         return emd_dual_bound(self.clusters[i], self.clusters[j])
+
+    def potentials(self, i: int, j: int) -> np.ndarray:
+        """The certificate's potentials on cloud j (see :func:`emd_dual_potentials`), (K,)."""
+        return emd_dual_potentials(self.clusters[i], self.clusters[j])[1]

@@ -2,35 +2,78 @@
 
 The optimal one-to-one matching between two equal-size point sets, reported
 as the mean Euclidean distance of matched pairs (W1; reports multiply it by
-10^2). Solved exactly by POT's network simplex (``ot.emd2``), not by the
-approximations of the reference codes (Fan et al.'s approxmatch has no error
-bound and runs 20-25 % above the exact value).
+10^2). Solved exactly, not by the approximations of the reference codes (Fan
+et al.'s approxmatch has no error bound and runs 20-25 % above the exact
+value):
+
+* :func:`emd_exact`: shortest augmenting paths (``assignment``) warm-started
+  from a dual certificate's potentials, and accepted only with its proof of
+  optimality (feasible potentials, tight matched edges, to ``1e-12`` of the
+  largest cost); where the proof fails, POT's network simplex instead. On
+  houses at 1024 points about 90 ms a pair from its own 8-cell certificate,
+  and about 50 ms from potentials the caller already has, against 130 ms for
+  the network simplex.
+* :func:`emd_pot`: POT's network simplex (``ot.emd2``) alone.
+* :func:`emd_assignment`: scipy's Hungarian method, an independent check.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["emd_exact", "emd_assignment"]
+__all__ = ["emd_exact", "emd_pot", "emd_assignment"]
+
+#: Voxel cells across the pair's extent of the certificate that warm-starts
+#: :func:`emd_exact` when the caller brings no potentials.
+WARM_CELLS = 8
 
 
-def emd_exact(x: np.ndarray, y: np.ndarray) -> float:
+def _pair(x, y):
+    x, y = np.asarray(x, np.float64), np.asarray(y, np.float64)
+    if x.shape != y.shape:
+        raise ValueError(f"EMD needs equal-size clouds, got {x.shape} and {y.shape}")
+    return x, y
+
+
+def emd_exact(x: np.ndarray, y: np.ndarray, potentials: np.ndarray | None = None) -> float:
     """Exact W1 between equal-size clouds with uniform weights.
 
     Parameters
     ----------
     x, y : (N, 3) float64
+    potentials : (N,) float64, optional
+        Dual potentials on ``y``'s points to start from (``DualEMDBound.potentials``);
+        by default those of an 8-cell certificate of the pair.
 
     Returns
     -------
     float
         The mean Euclidean distance of the optimal matching.
     """
+    from scipy.spatial.distance import cdist
+
+    from .assignment import certified, min_cost_matching
+    from .bounds import _extent, emd_dual_potentials, voxel_clusters
+
+    x, y = _pair(x, y)
+    n = len(x)
+    if n == 0:
+        return 0.0
+    cost = cdist(x, y)
+    if potentials is None:
+        size = _extent([x, y])[1] / WARM_CELLS
+        potentials = emd_dual_potentials(voxel_clusters(x, size), voxel_clusters(y, size))[1]
+    col4row, u, v = min_cost_matching(cost, potentials)
+    if certified(cost, col4row, u, v, 1e-12 * max(1.0, float(cost.max()))):
+        return float(cost[np.arange(n), col4row].mean())
+    return emd_pot(x, y)
+
+
+def emd_pot(x: np.ndarray, y: np.ndarray) -> float:
+    """The same W1 by POT's network simplex."""
     import ot
 
-    x, y = np.asarray(x, np.float64), np.asarray(y, np.float64)
-    if x.shape != y.shape:
-        raise ValueError(f"EMD needs equal-size clouds, got {x.shape} and {y.shape}")
+    x, y = _pair(x, y)
     n = len(x)
     w = np.full(n, 1.0 / n)
     cost = ot.dist(x, y, metric="euclidean")
@@ -42,6 +85,6 @@ def emd_assignment(x: np.ndarray, y: np.ndarray) -> float:
     from scipy.optimize import linear_sum_assignment
     from scipy.spatial.distance import cdist
 
-    cost = cdist(np.asarray(x, np.float64), np.asarray(y, np.float64))
+    cost = cdist(*_pair(x, y))
     r, c = linear_sum_assignment(cost)
     return float(cost[r, c].mean())

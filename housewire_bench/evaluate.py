@@ -44,7 +44,8 @@ class BenchConfig:
         d = dataclasses.asdict(self)
         d["metrics"] = list(self.metrics)
         d["cd"] = "squared Euclidean, mean per direction, summed (PointFlow); x 10^3"
-        d["emd"] = "exact W1 (mean matched Euclidean distance), POT network simplex; x 10^2"
+        d["emd"] = ("exact W1 (mean matched Euclidean distance): shortest augmenting paths from a dual certificate, "
+                    "each matching proven optimal by its potentials (else POT network simplex); x 10^2")
         return d
 
 
@@ -83,12 +84,25 @@ def _dual_chunk(level, pairs):
     return [_DUALS[level].pair(i, j) for i, j in pairs]
 
 
+def _task(level, i, j):
+    """A dual bound (levels 1 .. len(duals)) or the exact EMD, warm-started from the finest certificate."""
+    if level <= len(_DUALS):
+        return _DUALS[level - 1].pair(i, j)
+    return emd_exact(_CLOUDS[i], _CLOUDS[j], _DUALS[-1].potentials(i, j))
+
+
+def _task_chunk(tasks):
+    """EMD tasks ``(level, (i, j))`` (see :func:`_task`)."""
+    return [_task(level, i, j) for level, (i, j) in tasks]
+
+
 class ExactDistances:
     """Exact distances for lists of pairs: the disk cache first, then a process pool.
 
     With ``duals`` (EMD: dual bounds from coarse to fine), :meth:`refiners`
     gives one function per bound from lists of pairs to values, computed in the
-    same pool.
+    same pool, and :meth:`batch` computes a search round's bounds and exact
+    values together.
     """
 
     def __init__(self, metric: str, clouds, config: BenchConfig, duals: Sequence[DualEMDBound] = ()):
@@ -150,6 +164,37 @@ class ExactDistances:
 
         return [make(level) for level in range(len(self.duals))]
 
+    def batch(self, requests: dict[int, list]) -> dict[int, list]:
+        """One round of a pruned search in one pool map (see ``search._run``).
+
+        ``{level: pairs}`` to ``{level: values}``: levels 1 .. ``len(duals)`` are
+        the dual bounds, ``len(duals) + 1`` the exact distance (cached). Each
+        exact pair is a task of its own and the costliest tasks go first, so a
+        round's few exact pairs run beside its many bounds instead of after them.
+        """
+        top = len(self.duals) + 1
+        if not self.duals:
+            return {top: self(requests[top])} if top in requests else {}
+        exact_pairs = requests.get(top, [])
+        known = {p: v for p in exact_pairs if (v := self.cache.get(self.hashes[p[0]], self.hashes[p[1]])) is not None}
+        todo = [p for p in exact_pairs if p not in known]
+        chunks = [[(top, p)] for p in todo]
+        for level in sorted((lv for lv in requests if lv < top), reverse=True):
+            pairs = requests[level]
+            self.bounded[level - 1] += len(pairs)
+            size = max(1, min(64, len(pairs) // (4 * self.workers)))
+            chunks += [[(level, p) for p in pairs[s : s + size]] for s in range(0, len(pairs), size)]
+        if self.pool is None or len(chunks) < 2:
+            parts = [_task_chunk(c) for c in chunks]
+        else:
+            parts = self.pool.map(_task_chunk, chunks, chunksize=1)
+        values = {task: v for chunk, part in zip(chunks, parts) for task, v in zip(chunk, part)}
+        if todo:
+            self.cache.add([(self.hashes[i], self.hashes[j], values[(top, (i, j))]) for i, j in todo])
+            self.computed += len(todo)
+        return {level: [known[p] if level == top and p in known else values[(level, p)] for p in pairs]
+                for level, pairs in requests.items()}
+
     def _map(self, fn, pairs):
         if self.pool is None or len(pairs) < 2 * self.workers:
             return fn(pairs)
@@ -173,7 +218,7 @@ def _set_metrics(metric: str, clouds, n_ref: int, n_gen: int, config: BenchConfi
                 bound = ProjectionEMDBound(clouds)
             nb, _ = pruned_neighbours(n_ref, n_gen, bound.row, exact, progress=config.progress,
                                       desc=f"exact {metric.upper()}", refine=exact.refiners(),
-                                      min_round=4 * exact.workers)
+                                      min_round=4 * exact.workers, batch=exact.batch)
         else:
             nb, _ = full_neighbours(n_ref, n_gen, exact)
         n = n_ref + n_gen

@@ -154,6 +154,7 @@ def pruned_neighbours(
     desc: str = "pairs",
     refine: Sequence[Callable[[list[tuple[int, int]]], list[float]]] = (),
     min_round: int = 8,
+    batch: Callable[[dict], dict] | None = None,
 ) -> tuple[Neighbours, dict]:
     """What COV, MMD and 1-NN need, exactly: every reference's nearest sample
     (distance), every sample's nearest reference (distance and index), and
@@ -176,6 +177,10 @@ def pruned_neighbours(
     min_round : int
         Requests per round below which searches ask ahead (keep it above the
         number of workers behind ``exact``).
+    batch : callable, optional
+        A whole round at once: ``{level: pairs}`` to ``{level: values}``, levels
+        1 .. ``len(refine)`` the refinements and ``len(refine) + 1`` the exact
+        distance (see :func:`_run`); it replaces the calls to ``refine`` and ``exact``.
 
     Returns
     -------
@@ -188,7 +193,7 @@ def pruned_neighbours(
     rows = [lower_bound_row(u) for u in range(n)]
     # 1: every reference's nearest sample (MMD) and every sample's nearest reference (COV)
     other = [_Search(u, gens if u < n_ref else refs, rows[u][gens if u < n_ref else refs]) for u in range(n)]
-    _run(other, exact, memo, progress, desc, refine, refined, min_round)
+    _run(other, exact, memo, progress, desc, refine, refined, min_round, batch)
     d_other = np.array([s.best for s in other])
     i_other = np.array([s.best_j for s in other], dtype=np.int64)
     # 2 (1-NN): is a shape of its own set nearer than that? A reference ties toward
@@ -199,7 +204,7 @@ def pruned_neighbours(
         cands = cands[cands != u]
         tie = _VIRTUAL[1] if u < n_ref else _VIRTUAL[0]
         same.append(_Search(u, cands, rows[u][cands], below=(float(d_other[u]), tie)))
-    _run(same, exact, memo, progress, desc, refine, refined, min_round)
+    _run(same, exact, memo, progress, desc, refine, refined, min_round, batch)
     nearest_same = np.array([s.exists for s in same])
     is_ref = np.arange(n) < n_ref
     nan = np.full(n, np.nan)
@@ -209,12 +214,25 @@ def pruned_neighbours(
     return Neighbours(n_ref, d_ref, i_ref, d_gen, i_gen, nearest_is_ref=nearest_same == is_ref), memo
 
 
+def _one_level_at_a_time(refine, exact):
+    """A round's requests ``{level: pairs}`` to ``{level: values}``, level by level."""
+
+    def batch(requests):
+        return {level: (refine[level - 1] if level <= len(refine) else exact)(pairs)
+                for level, pairs in requests.items()}
+
+    return batch
+
+
 def _run(searches: list[_Search], exact, memo: dict, progress: bool, desc: str, refine=(),
-         refined: list[dict] | None = None, min_round: int = 8) -> None:
+         refined: list[dict] | None = None, min_round: int = 8, batch=None) -> None:
     """Drive searches in rounds of bound refinements and exact evaluations until all are done.
 
     A round with fewer than ``min_round`` requests is topped up with the next
-    requests of its searches (see :meth:`_Search.ahead`).
+    requests of its searches (see :meth:`_Search.ahead`). ``batch``, if given,
+    computes a whole round at once (``{level: pairs}`` to ``{level: values}``,
+    level ``len(refine) + 1`` being the exact distance), so that one pool can
+    overlap the levels; by default each level is computed in turn.
     """
     from tqdm import tqdm
 
@@ -234,13 +252,13 @@ def _run(searches: list[_Search], exact, memo: dict, progress: bool, desc: str, 
             for s in nxt:
                 for level, key in s.ahead(memo, refined, m):
                     need.setdefault(level, set()).add(key)
-        for level, keys in sorted(need.items()):
-            pairs = sorted(keys)
+        requests = {level: sorted(keys) for level, keys in sorted(need.items())}
+        for level, values in (batch or _one_level_at_a_time(refine, exact))(requests).items():
+            pairs = requests[level]
             if level <= len(refine):
-                refined[level - 1].update(zip(pairs, map(float, refine[level - 1](pairs))))
+                refined[level - 1].update(zip(pairs, map(float, values)))
             else:
-                for key, d in zip(pairs, exact(pairs)):
-                    memo[key] = float(d)
+                memo.update(zip(pairs, map(float, values)))
                 bar.update(len(pairs))
         if refine:
             bar.set_postfix(bounded=sum(len(r) for r in refined), refresh=False)
