@@ -71,7 +71,7 @@ def _solve(C, v):
                 # at equal distance a free column ends the search sooner
                 if spc[j] < lowest or (spc[j] == lowest and row4col[j] == -1):
                     lowest, index = spc[j], it
-            if index < 0:  # only NaN or infinite costs left
+            if index < 0 or lowest == np.inf:  # only NaN or infinite costs left
                 return col4row, u, v, False
             dist = lowest
             j = remaining[index]
@@ -124,7 +124,7 @@ def min_cost_matching(cost: np.ndarray, v: np.ndarray | None = None) -> tuple[np
     cost : (N, N) float64
         Finite costs.
     v : (N,) float64, optional
-        Column potentials to start from (any values; close to optimal is fast).
+        Column potentials to start from (any finite values; close to optimal is fast).
 
     Returns
     -------
@@ -138,6 +138,8 @@ def min_cost_matching(cost: np.ndarray, v: np.ndarray | None = None) -> tuple[np
     if c.ndim != 2 or c.shape[0] != c.shape[1]:
         raise ValueError(f"a matching needs a square cost matrix, got shape {c.shape}")
     v0 = np.zeros(len(c)) if v is None else np.array(v, np.float64)
+    if not (np.isfinite(c).all() and np.isfinite(v0).all()):
+        raise ValueError("the cost matrix has NaN or infinite entries")
     col4row, u, v1, ok = _solve(c, v0)
     if not ok:
         raise ValueError("the cost matrix has NaN or infinite entries")

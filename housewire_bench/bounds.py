@@ -3,29 +3,33 @@ exact evaluations that cannot change a minimum.
 
 Both bounds hold exactly (up to a relative safety margin for rounding):
 
-* **CD, voxel distance fields.** All clouds share one grid of voxels with
-  half-diagonal ``delta``. For a point ``x`` in the voxel of centre ``c``,
-  ``d(x, Y) >= d(c, Y) - delta``; so
-  ``CD(X, Y) >= sum_v w_X(v) max(0, F_Y(v) - delta)^2 + (the same, X and Y swapped)``
-  with ``w_X(v)`` the share of X's points in voxel ``v`` and ``F_Y`` the exact
-  distance from each voxel centre to Y (one k-d tree query per voxel, once per shape).
-* **EMD, 1-D projections.** Projection onto a unit vector is 1-Lipschitz,
-  so W1 of the projections (exact by sorting) is at most W1 of the clouds
-  (13 directions: the axes and the face and body diagonals). (The dual bound
-  ``W1 >= mean_y d(y, X)`` was tried and never beat the projections on houses.)
-  Cheap (every pair at once) but loose: about 60 % of the exact value.
+* **CD, voxel distance fields.** All clouds share one grid of voxels. For a
+  point ``x`` at distance ``r_x`` from the centre ``c`` of its voxel,
+  ``d(x, Y) >= d(c, Y) - r_x``; squared and summed per voxel this needs only
+  each voxel's point count and offset moments, and ``D_Y(c)``, the exact
+  distance from each voxel centre to Y (one k-d tree query per voxel, once
+  per shape); see :class:`VoxelCDBound`.
+* **EMD, 1-D projections.** For unit directions ``d_k`` and weights
+  ``a_k >= 0`` whose zonotope radius is at most 1 (``sum_k a_k |d_k . v| <= |v|``),
+  ``W1 >= sum_k a_k W1_k`` with ``W1_k`` the W1 of the projections on ``d_k``
+  (exact by sorting); see :class:`ProjectionEMDBound`. Cheap (every pair at
+  once): about 64 % of the exact value on close pairs of houses. (The dual
+  bound ``W1 >= mean_y d(y, X)``, random directions, radial and other 1-D maps
+  were tried and never beat the projections.)
 * **EMD, a dual certificate from a coarse problem.** Kantorovich duality:
   for any ``f`` on X's points and ``g`` on Y's with ``f(x) + g(y) <= |x - y|``,
   ``W1 >= mean f + mean g``. Each cloud is clustered once into voxel cells
   (centroids weighted by their share of points); the exact transport between
   the two clusterings (POT, about a hundred points a side) gives cluster
-  potentials ``u``; ``f = u`` of each point's cluster, then two c-transforms
-  on the full cost matrix (``g(y) = min_x |x - y| - f(x)``, then
-  ``f(x) = min_y |x - y| - g(y)``) make the pair feasible, so the bound holds
-  whatever the coarse problem's accuracy. On synthetic houses at 1024 points,
-  with 8 cells across (about 130 clusters a house): about 7 ms a pair and
-  92 % of the exact value; with 20 cells (about 400 clusters): about 20 ms
-  and 97 %. An exact EMD takes about 200 ms.
+  potentials ``u``; ``f = u`` of each point's cluster, then two exact
+  c-transforms over every pair of points (``g(y) = min_x |x - y| - f(x)``,
+  then ``f(x) = min_y |x - y| - g(y)``; :mod:`.ctransform`, pruned by the
+  clusters) make the pair feasible, so the bound holds whatever the coarse
+  problem's accuracy. On synthetic houses at 1024 points, with 8 cells across
+  (about 130 clusters a house): about 3 ms a pair and 92 % of the exact
+  value; with 20 cells (about 400 clusters): about 19 ms (16 of them in the
+  coarse transport) and 97 %. An exact EMD takes about 70 ms from the finer
+  certificate's potentials (:mod:`.emd`).
 """
 
 from __future__ import annotations
@@ -33,10 +37,10 @@ from __future__ import annotations
 from typing import NamedTuple, Sequence
 
 import numpy as np
-from scipy import sparse
 from scipy.spatial import cKDTree
 
-__all__ = ["SAFETY", "VoxelCDBound", "zonotope_radius", "ProjectionEMDBound", "Clusters", "voxel_clusters", "emd_dual_potentials", "emd_dual_bound", "DualEMDBound"]
+__all__ = ["SAFETY", "VoxelCDBound", "zonotope_radius", "ProjectionEMDBound", "Clusters", "voxel_clusters",
+           "emd_dual_potentials", "emd_dual_bound", "DualEMDBound"]
 
 #: Bounds are shrunk by this relative margin so floating-point rounding never
 #: lets a bound exceed the exact value it bounds.
@@ -55,14 +59,23 @@ def _extent(clouds: Sequence[np.ndarray]) -> tuple[np.ndarray, float]:
 class VoxelCDBound:
     """Lower bounds on CD between every pair of a set of clouds.
 
+    All clouds share one grid of voxels. For a point ``x`` at distance ``r_x``
+    from the centre ``c`` of its voxel, ``d(x, Y) >= d(c, Y) - r_x``; summed over
+    the points of each voxel, with the voxel's largest offset ``r_max``::
+
+        sum_x d(x, Y)^2 >= n D^2 - 2 D sum_x r_x + sum_x r_x^2   where D = d(c, Y) >= r_max
+
+    (and ``>= 0`` where ``D < r_max``), so per cloud only the voxels' point
+    counts and offset moments are kept, and per shape the exact distance from
+    every voxel centre to it (one k-d tree query per voxel, once per shape).
+
     Parameters
     ----------
     clouds : sequence of (K, 3) float64
     trees : sequence of cKDTree, one per cloud
     grid : int, optional
         Voxels per axis. The default is as fine as 1 GB of fields allows, up
-        to 36 (finer fields prune more pairs; measured at 2048 points, 96
-        houses: 58, 41 and 29 exact pairs per search at 20, 28 and 36).
+        to 36 (finer fields prune more pairs).
     """
 
     def __init__(self, clouds: Sequence[np.ndarray], trees: Sequence[cKDTree], grid: int | None = None,
@@ -73,23 +86,36 @@ class VoxelCDBound:
         lo = lo - 1e-6 * span
         size = span * (1 + 2e-6) / grid
         self.lo, self.size, self.grid = lo, size, grid
-        self.delta = 0.5 * size * np.sqrt(3.0)
         axis = lo[None, :] + (np.arange(grid)[:, None] + 0.5) * size
         cx, cy, cz = np.meshgrid(axis[:, 0], axis[:, 1], axis[:, 2], indexing="ij")
         centers = np.column_stack([cx.ravel(), cy.ravel(), cz.ravel()])
-        n, g3 = len(clouds), grid**3
-        self.F = np.empty((n, g3), dtype=np.float64)
-        rows, cols, vals = [], [], []
-        for i, (c, t) in enumerate(zip(clouds, trees)):
-            d, _ = t.query(centers, k=1, workers=-1)
-            self.F[i] = np.maximum(0.0, d - self.delta) ** 2
+        n = len(clouds)
+        flats, offsets = [], []
+        for c in clouds:
             idx = np.clip(((c - lo) / size).astype(np.int64), 0, grid - 1)
             flat = (idx[:, 0] * grid + idx[:, 1]) * grid + idx[:, 2]
-            v, cnt = np.unique(flat, return_counts=True)
-            rows.append(np.full(len(v), i))
+            flats.append(flat)
+            offsets.append(np.linalg.norm(c - centers[flat], axis=1))
+        # only voxels some cloud occupies are ever read (about a third of them for houses)
+        used = np.unique(np.concatenate(flats)) if n else np.zeros(0, np.int64)
+        self.D = np.empty((n, len(used)), dtype=np.float64)  # distance from each used voxel centre to each cloud
+        cols, moments = [], []
+        indptr = [0]
+        for i, (c, t, flat, r) in enumerate(zip(clouds, trees, flats, offsets)):
+            self.D[i], _ = t.query(centers[used], k=1, workers=-1)
+            v, inv = np.unique(np.searchsorted(used, flat), return_inverse=True)
+            inv = inv.reshape(-1)
+            m = np.zeros((len(v), 4))  # share of points, mean offset, mean squared offset (per cloud point), largest offset
+            np.add.at(m[:, 0], inv, 1.0 / len(c))
+            np.add.at(m[:, 1], inv, r / len(c))
+            np.add.at(m[:, 2], inv, r * r / len(c))
+            np.maximum.at(m[:, 3], inv, r)
             cols.append(v)
-            vals.append(cnt / len(c))
-        self.W = sparse.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n, g3))
+            moments.append(m)
+            indptr.append(indptr[-1] + len(v))
+        self.cols = np.concatenate(cols).astype(np.int64)  # occupied voxels (columns of D), cloud by cloud
+        self.M = np.concatenate(moments)  # (nnz, 4)
+        self.indptr = np.array(indptr, dtype=np.int64)
 
     def row(self, i: int) -> np.ndarray:
         """Lower bounds on CD(cloud i, cloud j) for every j.
@@ -98,10 +124,9 @@ class VoxelCDBound:
         -------
         (N,) float64
         """
-        lo, hi = self.W.indptr[i], self.W.indptr[i + 1]
-        occ, w = self.W.indices[lo:hi], self.W.data[lo:hi]
-        lb = self.F[:, occ] @ w + self.W @ self.F[i]
-        return lb * (1 - SAFETY)
+        from .voxelsums import cd_bound_row
+
+        return np.maximum(cd_bound_row(self.D, self.cols, self.M, self.indptr, i), 0.0) * (1 - SAFETY)
 
 
 def _sphere(n: int) -> np.ndarray:
