@@ -344,6 +344,11 @@ class DualEMDBound:
         """The bound on W1(cloud i, cloud j)."""
         return emd_dual_bound(self.clusters[i], self.clusters[j])
 
+    def pair_and_potentials(self, i: int, j: int) -> tuple[float, np.ndarray]:
+        """The bound on W1(cloud i, cloud j) and its potentials on cloud j, (K,)
+        (see :func:`emd_dual_potentials`)."""
+        return emd_dual_potentials(self.clusters[i], self.clusters[j])
+
     def potentials(self, i: int, j: int) -> np.ndarray:
-        """The certificate's potentials on cloud j (see :func:`emd_dual_potentials`), (K,)."""
-        return emd_dual_potentials(self.clusters[i], self.clusters[j])[1]
+        """The certificate's potentials on cloud j, (K,)."""
+        return self.pair_and_potentials(i, j)[1]

@@ -84,16 +84,24 @@ def _dual_chunk(level, pairs):
     return [_DUALS[level].pair(i, j) for i, j in pairs]
 
 
-def _task(level, i, j):
-    """A dual bound (levels 1 .. len(duals)) or the exact EMD, warm-started from the finest certificate."""
-    if level <= len(_DUALS):
+def _task(level, i, j, warm=None):
+    """A dual bound (levels 1 .. len(duals)) or the exact EMD.
+
+    The finest bound also returns its potentials (float32: a warm start needs
+    no precision), and the exact EMD starts from ``warm``, those potentials, or
+    recomputes them where the parent no longer holds them.
+    """
+    if level < len(_DUALS):
         return _DUALS[level - 1].pair(i, j)
-    return emd_exact(_CLOUDS[i], _CLOUDS[j], _DUALS[-1].potentials(i, j))
+    if level == len(_DUALS):
+        bound, g = _DUALS[-1].pair_and_potentials(i, j)
+        return bound, g.astype(np.float32)
+    return emd_exact(_CLOUDS[i], _CLOUDS[j], _DUALS[-1].potentials(i, j) if warm is None else warm)
 
 
 def _task_chunk(tasks):
-    """EMD tasks ``(level, (i, j))`` (see :func:`_task`)."""
-    return [_task(level, i, j) for level, (i, j) in tasks]
+    """EMD tasks ``(level, (i, j), warm)`` (see :func:`_task`)."""
+    return [_task(level, i, j, warm) for level, (i, j), warm in tasks]
 
 
 class ExactDistances:
@@ -115,6 +123,7 @@ class ExactDistances:
         self.bounded = [0] * len(duals)
         self.clouds = clouds
         self.duals = list(duals)
+        self._warm: dict = {}  # pair -> the finest certificate's potentials, oldest first
 
     def __enter__(self):
         global _CLOUDS, _TREES, _DUALS
@@ -164,6 +173,9 @@ class ExactDistances:
 
         return [make(level) for level in range(len(self.duals))]
 
+    #: Potentials of the finest certificate kept for exact EMDs to come (4 KB each).
+    WARM_KEPT = 8192
+
     def batch(self, requests: dict[int, list]) -> dict[int, list]:
         """One round of a pruned search in one pool map (see ``search._run``).
 
@@ -178,17 +190,24 @@ class ExactDistances:
         exact_pairs = requests.get(top, [])
         known = {p: v for p in exact_pairs if (v := self.cache.get(self.hashes[p[0]], self.hashes[p[1]])) is not None}
         todo = [p for p in exact_pairs if p not in known]
-        chunks = [[(top, p)] for p in todo]
+        chunks = [[(top, p, self._warm.pop(p, None))] for p in todo]
         for level in sorted((lv for lv in requests if lv < top), reverse=True):
             pairs = requests[level]
             self.bounded[level - 1] += len(pairs)
             size = max(1, min(64, len(pairs) // (4 * self.workers)))
-            chunks += [[(level, p) for p in pairs[s : s + size]] for s in range(0, len(pairs), size)]
+            chunks += [[(level, p, None) for p in pairs[s : s + size]] for s in range(0, len(pairs), size)]
         if self.pool is None or len(chunks) < 2:
             parts = [_task_chunk(c) for c in chunks]
         else:
             parts = self.pool.map(_task_chunk, chunks, chunksize=1)
-        values = {task: v for chunk, part in zip(chunks, parts) for task, v in zip(chunk, part)}
+        values = {}
+        for chunk, part in zip(chunks, parts):
+            for (level, p, _), v in zip(chunk, part):
+                if level == top - 1:  # the finest bound: keep its potentials for the pair's exact EMD
+                    v, self._warm[p] = v
+                    if len(self._warm) > self.WARM_KEPT:
+                        del self._warm[next(iter(self._warm))]
+                values[(level, p)] = v
         if todo:
             self.cache.add([(self.hashes[i], self.hashes[j], values[(top, (i, j))]) for i, j in todo])
             self.computed += len(todo)
