@@ -12,7 +12,8 @@ points here: an hour for 128 vs 128), and the script prints the largest
 difference of every metric; without it the baseline's time is measured on a
 random subset of the pairs and extrapolated (said so in the output).
 
-Part 2: the wall time of every metric, EMD included (exact, POT), for
+Part 2: the wall time of every metric, EMD included (exact: shortest
+augmenting paths, each matching proven optimal by its potentials), for
 ``--emd-n`` vs ``--emd-n`` houses at ``--emd-points`` points (0 to skip).
 
 Part 3 (``--emd-check N``, 0 to skip): EMD for N vs N houses at

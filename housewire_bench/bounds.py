@@ -126,7 +126,7 @@ class VoxelCDBound:
         """
         from .voxelsums import cd_bound_row
 
-        return np.maximum(cd_bound_row(self.D, self.cols, self.M, self.indptr, i), 0.0) * (1 - SAFETY)
+        return cd_bound_row(self.D, self.cols, self.M, self.indptr, i) * (1 - SAFETY)
 
 
 def _sphere(n: int) -> np.ndarray:

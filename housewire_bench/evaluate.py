@@ -131,6 +131,9 @@ class ExactDistances:
         if self.workers > 1 and not (self.metric == "cd" and self.config.device != "cpu"):
             import multiprocessing as mp
 
+            if self.metric == "emd":  # compile (or load) the matching once here, not in every worker
+                emd_exact(np.zeros((2, 3)), np.eye(2, 3))
+
             self.pool = mp.get_context("fork").Pool(self.workers)
         return self
 

@@ -20,15 +20,20 @@ def _row(D, cols, M, indptr, i, out):
     lo, hi = indptr[i], indptr[i + 1]
     for j in range(D.shape[0]):
         s = 0.0
+        mag = 0.0  # the size of what was summed, for the rounding margin
         for k in range(lo, hi):  # cloud i's points, cloud j's field
             d = D[j, cols[k]]
             if d >= M[k, 3]:
                 s += (M[k, 0] * d - 2.0 * M[k, 1]) * d + M[k, 2]
+                mag += M[k, 0] * d * d + M[k, 2]
         for k in range(indptr[j], indptr[j + 1]):  # cloud j's points, cloud i's field
             d = D[i, cols[k]]
             if d >= M[k, 3]:
                 s += (M[k, 0] * d - 2.0 * M[k, 1]) * d + M[k, 2]
-        out[j] = s
+                mag += M[k, 0] * d * d + M[k, 2]
+        # each term is a difference of terms up to ``mag`` (it cancels to 0 for a point
+        # that is its voxel's nearest to the other cloud): take off far more than its rounding
+        out[j] = max(0.0, s - 1e-12 * mag)
     return out
 
 
@@ -51,5 +56,7 @@ def cd_bound_row(D: np.ndarray, cols: np.ndarray, M: np.ndarray, indptr: np.ndar
     Returns
     -------
     (N,) float64
+        The sums, less a rounding margin of ``1e-12`` times the size of their
+        terms, and never below 0.
     """
     return _row(D, cols, M, indptr, int(i), np.empty(len(D)))
