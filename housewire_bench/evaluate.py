@@ -80,10 +80,6 @@ def _emd_chunk(pairs):
     return [emd_exact(_CLOUDS[i], _CLOUDS[j]) for i, j in pairs]
 
 
-def _dual_chunk(level, pairs):
-    return [_DUALS[level].pair(i, j) for i, j in pairs]
-
-
 def _task(level, i, j, warm=None):
     """A dual bound (levels 1 .. len(duals)) or the exact EMD.
 
@@ -165,16 +161,12 @@ class ExactDistances:
         return self._map(_cd_chunk if self.metric == "cd" else _emd_chunk, pairs)
 
     def refiners(self) -> list:
-        """One function per dual bound: pairs to bounds (not cached: cheap next to exact values)."""
+        """One function per dual bound, coarse to fine: pairs to bounds (through
+        :meth:`batch`; not cached: cheap next to exact values)."""
+        return [functools.partial(self._level, level) for level in range(1, len(self.duals) + 1)]
 
-        def make(level):
-            def bounds(pairs):
-                self.bounded[level] += len(pairs)
-                return self._map(functools.partial(_dual_chunk, level), pairs)
-
-            return bounds
-
-        return [make(level) for level in range(len(self.duals))]
+    def _level(self, level: int, pairs: list) -> list:
+        return self.batch({level: pairs})[level]
 
     #: Potentials of the finest certificate kept for exact EMDs to come (4 KB each).
     WARM_KEPT = 8192
