@@ -10,7 +10,10 @@ float64 CD on k-d trees, only for the pairs the lower bounds cannot rule out.
 With ``--full`` the baseline computes every pair (about 95 ms a pair at 2048
 points here: an hour for 128 vs 128), and the script prints the largest
 difference of every metric; without it the baseline's time is measured on a
-random subset of the pairs and extrapolated (said so in the output).
+random subset of the pairs and extrapolated (said so in the output). Our
+CD values are also checked against a float64 brute force on up to 64 of
+those pairs (target: within 1e-6 relative; the float32 baseline itself is
+off by a few 1e-6).
 
 Part 2: the wall time of every metric, EMD included (exact: shortest
 augmenting paths, each matching proven optimal by its potentials), for
@@ -109,6 +112,14 @@ def main() -> None:
         print(f"brute force (torch float32, every pair): {t_brute:.1f} s ({label})")
         print(f"speed ratio: {t_brute / t_ours:.1f}x faster (target: at least 30x)")
         print(f"largest relative difference of a CD value, float32 brute force vs exact float64: {rel:.2e}")
+        # our values against an independent float64 brute force (torch), on up to 64 of those pairs
+        checked = (all_pairs if args.full else sub)[:64]
+        b64 = np.concatenate([chamfer_bruteforce_torch(np.stack([clouds[i] for i, _ in checked[s : s + 8]]),
+                                                       np.stack([clouds[j] for _, j in checked[s : s + 8]]))
+                              for s in range(0, len(checked), 8)])
+        rel64 = float(np.max(np.abs(exact[: len(b64)] - b64) / np.maximum(b64, 1e-300)))
+        print(f"largest relative difference of our CD values vs a float64 brute force ({len(b64)} pairs): "
+              f"{rel64:.2e} (target: within 1e-6)")
         if base is not None:
             for k, v in base.items():
                 print(f"  {k}: ours {ours[k]:.6f}, brute force {v:.6f}, difference {abs(ours[k] - v):.3g}")
