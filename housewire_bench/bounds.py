@@ -180,6 +180,13 @@ class ProjectionEMDBound:
     radius 1 exactly), and each pair takes its best. On houses at 1024 points
     the combined bound reaches a median of 64 % of the exact value on close pairs,
     against 48 % for the best single direction.
+
+    Parameters
+    ----------
+    clouds : sequence of (K, 3) float64
+    family : int, optional
+        Close pairs whose optimal weighting joins the family (0: single
+        directions only).
     """
 
     DIRECTIONS = np.array([[1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 1, 0], [1, -1, 0], [1, 0, 1], [1, 0, -1],
@@ -199,8 +206,7 @@ class ProjectionEMDBound:
         if k > self.QUANTILES and k % self.QUANTILES == 0:
             S = S.reshape(len(S), self.QUANTILES, k // self.QUANTILES, -1).mean(axis=2)
         self.S = S
-        self.weights = np.eye(len(dirs))
-        self.weights = np.hstack([self.weights, self._family(family)])  # (D, M)
+        self.weights = np.hstack([np.eye(len(dirs)), self._family(family)])  # (D, M), columns of radius 1
 
     def _w1(self, i: int) -> np.ndarray:
         """The per-direction 1-D W1 bounds between cloud i and every cloud, (N, D)."""
@@ -226,7 +232,7 @@ class ProjectionEMDBound:
                 continue
             res = linprog(-wj, A_ub=A, b_ub=np.ones(len(A)), bounds=(0, None), method="highs")
             if res.status == 0 and np.any(res.x > 0):
-                cols.append(res.x)
+                cols.append(np.maximum(res.x, 0.0))  # the radius argument needs a >= 0
         if not cols:
             return np.zeros((len(self.dirs), 0))
         a = np.array(cols).T
