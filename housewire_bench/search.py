@@ -190,7 +190,9 @@ def pruned_neighbours(
     memo = {} if memo is None else memo
     refined: list[dict] = [{} for _ in refine]
     refs, gens = np.arange(n_ref), np.arange(n_ref, n)
-    rows = [lower_bound_row(u) for u in range(n)]
+    from tqdm import tqdm
+
+    rows = [lower_bound_row(u) for u in tqdm(range(n), desc=f"{desc}: bounds", unit="shape", disable=not progress)]
     # 1: every reference's nearest sample (MMD) and every sample's nearest reference (COV)
     other = [_Search(u, gens if u < n_ref else refs, rows[u][gens if u < n_ref else refs]) for u in range(n)]
     _run(other, exact, memo, progress, desc, refine, refined, min_round, batch)
