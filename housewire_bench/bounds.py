@@ -28,7 +28,7 @@ Both bounds hold exactly (up to a relative safety margin for rounding):
   problem's accuracy. On synthetic houses at 1024 points, with 8 cells across
   (about 130 clusters a house): about 3 ms a pair and 92 % of the exact
   value; with 20 cells (about 400 clusters): about 19 ms (16 of them in the
-  coarse transport) and 97 %. An exact EMD takes about 70 ms from the finer
+  coarse transport) and 97 %. An exact EMD takes about 50 ms from the finer
   certificate's potentials (:mod:`.emd`).
 """
 

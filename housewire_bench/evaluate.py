@@ -138,16 +138,29 @@ class ExactDistances:
             self.pool.terminate()
 
     def __call__(self, pairs: list[tuple[int, int]]) -> list[float]:
-        out: list[float | None] = [self.cache.get(self.hashes[i], self.hashes[j]) for i, j in pairs]
+        out = self._cached(pairs)
         todo = [k for k, v in enumerate(out) if v is None]
         if todo:
             need = [pairs[k] for k in todo]
             values = self._compute(need)
-            self.cache.add([(self.hashes[i], self.hashes[j], v) for (i, j), v in zip(need, values)])
+            self._store(need, values)
             for k, v in zip(todo, values):
                 out[k] = v
-            self.computed += len(need)
         return out  # type: ignore[return-value]
+
+    def _cached(self, pairs: list[tuple[int, int]]) -> list[float | None]:
+        """The disk cache's value of each pair (None where it has none)."""
+        return [self.cache.get(self.hashes[i], self.hashes[j]) for i, j in pairs]
+
+    def _store(self, pairs: list[tuple[int, int]], values: list[float]) -> None:
+        """Computed exact values into the disk cache, and the count."""
+        self.cache.add([(self.hashes[i], self.hashes[j], v) for (i, j), v in zip(pairs, values)])
+        self.computed += len(pairs)
+
+    def _chunks(self, items: list) -> list[list]:
+        """Items in pool tasks: about four per worker, at most 64 items each."""
+        size = max(1, min(64, len(items) // (4 * self.workers)))
+        return [items[s : s + size] for s in range(0, len(items), size)]
 
     def _compute(self, pairs):
         if self.metric == "cd" and self.config.device != "cpu":
@@ -183,14 +196,13 @@ class ExactDistances:
         if not self.duals:
             return {top: self(requests[top])} if top in requests else {}
         exact_pairs = requests.get(top, [])
-        known = {p: v for p in exact_pairs if (v := self.cache.get(self.hashes[p[0]], self.hashes[p[1]])) is not None}
+        known = {p: v for p, v in zip(exact_pairs, self._cached(exact_pairs)) if v is not None}
         todo = [p for p in exact_pairs if p not in known]
         chunks = [[(top, p, self._warm.pop(p, None))] for p in todo]
         for level in sorted((lv for lv in requests if lv < top), reverse=True):
             pairs = requests[level]
             self.bounded[level - 1] += len(pairs)
-            size = max(1, min(64, len(pairs) // (4 * self.workers)))
-            chunks += [[(level, p, None) for p in pairs[s : s + size]] for s in range(0, len(pairs), size)]
+            chunks += [[(level, p, None) for p in chunk] for chunk in self._chunks(pairs)]
         if self.pool is None or len(chunks) < 2:
             parts = [_task_chunk(c) for c in chunks]
         else:
@@ -204,17 +216,14 @@ class ExactDistances:
                         del self._warm[next(iter(self._warm))]
                 values[(level, p)] = v
         if todo:
-            self.cache.add([(self.hashes[i], self.hashes[j], values[(top, (i, j))]) for i, j in todo])
-            self.computed += len(todo)
+            self._store(todo, [values[(top, p)] for p in todo])
         return {level: [known[p] if level == top and p in known else values[(level, p)] for p in pairs]
                 for level, pairs in requests.items()}
 
     def _map(self, fn, pairs):
         if self.pool is None or len(pairs) < 2 * self.workers:
             return fn(pairs)
-        size = max(1, min(64, len(pairs) // (4 * self.workers)))
-        chunks = [pairs[s : s + size] for s in range(0, len(pairs), size)]
-        return [v for part in self.pool.map(fn, chunks) for v in part]
+        return [v for part in self.pool.map(fn, self._chunks(pairs)) for v in part]
 
 
 #: Voxel cells of the EMD dual bounds, coarse to fine (see ``bounds.DualEMDBound``):

@@ -186,12 +186,12 @@ def pruned_neighbours(
     -------
     Neighbours, and the memo of every exact distance computed or reused.
     """
+    from tqdm import tqdm
+
     n = n_ref + n_gen
     memo = {} if memo is None else memo
     refined: list[dict] = [{} for _ in refine]
     refs, gens = np.arange(n_ref), np.arange(n_ref, n)
-    from tqdm import tqdm
-
     rows = [lower_bound_row(u) for u in tqdm(range(n), desc=f"{desc}: bounds", unit="shape", disable=not progress)]
     # 1: every reference's nearest sample (MMD) and every sample's nearest reference (COV)
     other = [_Search(u, gens if u < n_ref else refs, rows[u][gens if u < n_ref else refs]) for u in range(n)]
