@@ -163,6 +163,8 @@ def render_plan_cmd(path: Path, grid: int | None, out: Path) -> None:
 
 @click.command("build-dataset")
 @click.argument("plans", type=click.Path(path_type=Path))
+@click.option("--from", "source", type=click.Choice(["rplan", "abc"]), default="rplan", show_default=True,
+              help="PLANS is a folder of RPLAN PNGs, or an ABC chunk (obj/ and feat/): its planar CAD wireframes.")
 @click.option("-o", "--out", type=click.Path(path_type=Path), default=Path(DEFAULT_DATASET), show_default=True)
 @click.option("--workers", type=click.IntRange(min=1), default=None, help="Processes (default: all cores).")
 @click.option("--seed", type=int, default=0, show_default=True, help="Wall heights and the train/test split.")
@@ -177,11 +179,18 @@ def render_plan_cmd(path: Path, grid: int | None, out: Path) -> None:
 @click.option("--chunk-size", type=click.IntRange(min=1), default=64, show_default=True,
               help="Plans per resumable chunk.")
 def build_dataset_cmd(plans: Path, out: Path, workers, seed, wall_height, roof, roof_max_height, overhang, order,
-                      max_segments, split_by_order, chunk_size) -> None:
+                      max_segments, split_by_order, chunk_size, source) -> None:
     """Build 3D house wireframes from a folder of RPLAN PNGs into a format v1 dataset.
 
     A killed run, started again with the same options, resumes where it stopped.
+    With --from abc, PLANS is an ABC chunk and only --seed, --max-segments,
+    --split-by-order, --chunk-size and --workers apply.
     """
+    if source == "abc":
+        from housewire_data.abc.command import build_abc_command
+
+        return click.echo(build_abc_command(plans, out, seed, max_segments, split_by_order, chunk_size, workers,
+                                            show_progress()))
     from housewire_data.build.house import BuildParams
     from housewire_data.build.pool import DatasetOptions, build_dataset
 

@@ -1,4 +1,5 @@
-"""The resumable pool: a folder of RPLAN plans to a format v1 dataset.
+"""The resumable pool: a folder of RPLAN plans (or another :class:`InputSource`,
+such as an ABC chunk) to a format v1 dataset.
 
 Plans are processed in fixed chunks by a process pool. Each finished chunk is
 written atomically under ``OUT/.partial/`` (its houses as a shard, its dropped
@@ -16,7 +17,7 @@ import os
 import shutil
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 from housewire_data.format.dataset import DroppedInput, Manifest, write_dataset
 from housewire_data.format.errors import FormatError, HousewireError
@@ -30,7 +31,7 @@ from housewire_data.plans.rplan import read_plan
 from .house import BuildParams, build_house
 from .split import split_by_hash, split_by_order, train_test
 
-__all__ = ["DatasetOptions", "build_one", "build_dataset"]
+__all__ = ["DatasetOptions", "InputSource", "RPLAN", "build_one", "build_dataset"]
 
 
 @dataclass(frozen=True)
@@ -59,12 +60,42 @@ def build_one(path: Path, params: BuildParams) -> tuple[Any, str | None, list[st
     return house, None, notes
 
 
-def _chunk_job(args: tuple[list[str], dict, str, str]) -> int:
-    files, params_d, shard_path, log_path = args
-    params = BuildParams.from_dict(params_d)
+def _rplan_inputs(plans: Path) -> list[Path]:
+    if not plans.is_dir():
+        raise FormatError(f"{plans}: not a folder of RPLAN plans")
+    files = plan_files(plans)
+    if not files:
+        raise FormatError(f"{plans}: no .png plans")
+    return files
+
+
+@dataclass(frozen=True)
+class InputSource:
+    """What a build reads: how its inputs are listed and how one becomes a house.
+
+    The functions and the parameter class must be module-level (the pool
+    sends them to its processes by name). ``params_type`` needs ``to_dict``,
+    ``from_dict``, ``seed``, ``order`` and ``max_segments``.
+    """
+
+    name: str  # recorded in the manifest's parameters (except for "rplan", whose manifests predate it)
+    unit: str  # of the progress bar
+    list_inputs: Callable[[Path], list[Path]]  # the input folder to its inputs, in order; raises FormatError
+    build_one: Callable[[Path, Any], tuple[Any, str | None, list[str]]]  # never raises on bad input
+    params_type: type
+
+
+#: RPLAN PNG plans (the default source).
+RPLAN = InputSource("rplan", "plan", _rplan_inputs, build_one, BuildParams)
+
+
+def _chunk_job(args: tuple) -> int:
+    files, params_d, shard_path, log_path = args[:4]
+    source = args[4] if len(args) > 4 else RPLAN
+    params = source.params_type.from_dict(params_d)
     houses, log = [], {"dropped": [], "warnings": []}
     for f in files:
-        house, reason, notes = build_one(Path(f), params)
+        house, reason, notes = source.build_one(Path(f), params)
         if reason is not None:
             log["dropped"].append({"input": f, "reason": reason})
         else:
@@ -77,7 +108,7 @@ def _chunk_job(args: tuple[list[str], dict, str, str]) -> int:
     return len(files)
 
 
-def _fingerprint(files: list[Path], params: BuildParams, options: DatasetOptions) -> str:
+def _fingerprint(files: list[Path], params: Any, options: DatasetOptions) -> str:
     h = hashlib.sha256()
     h.update(json.dumps([params.to_dict(), options.chunk_size, __version__], sort_keys=True).encode())
     for f in files:
@@ -93,17 +124,22 @@ def build_dataset(
     options: DatasetOptions = DatasetOptions(),
     workers: int | None = None,
     progress: bool = True,
+    source: InputSource = RPLAN,
 ) -> Manifest:
     """Build a dataset from a folder of RPLAN PNGs (see the module docstring).
 
     Parameters
     ----------
     plans : path
-        A folder of ``<id>.png`` plans.
+        A folder of ``<id>.png`` plans (or what ``source`` reads).
     out : path
         The dataset directory to write.
+    params : BuildParams
+        Or ``source.params_type``.
     workers : int, optional
         Processes (default: all cores); 1 runs in this process.
+    source : InputSource
+        What ``plans`` holds; ``RPLAN`` by default (``housewire_data.abc`` has ``ABC``).
 
     Returns
     -------
@@ -112,11 +148,7 @@ def build_dataset(
     from tqdm import tqdm
 
     plans, out = Path(plans), Path(out)
-    if not plans.is_dir():
-        raise FormatError(f"{plans}: not a folder of RPLAN plans")
-    files = plan_files(plans)
-    if not files:
-        raise FormatError(f"{plans}: no .png plans")
+    files = source.list_inputs(plans)
     out.mkdir(parents=True, exist_ok=True)
     partial = out / ".partial"
     stamp = _fingerprint(files, params, options)
@@ -132,10 +164,11 @@ def build_dataset(
     for k, chunk in enumerate(chunks):
         shard, log = partial / f"chunk-{k:05d}.npz", partial / f"chunk-{k:05d}.json"
         if not log.exists():
-            jobs.append(([str(f) for f in chunk], params.to_dict(), str(shard), str(log)))
+            jobs.append(([str(f) for f in chunk], params.to_dict(), str(shard), str(log))
+                        + ((source,) if source is not RPLAN else ()))
     done = len(files) - sum(len(j[0]) for j in jobs)
     workers = workers or os.cpu_count() or 1
-    with tqdm(total=len(files), initial=done, desc="build-dataset", unit="plan", disable=not progress) as bar:
+    with tqdm(total=len(files), initial=done, desc="build-dataset", unit=source.unit, disable=not progress) as bar:
         if workers == 1 or len(jobs) <= 1:
             for j in jobs:
                 bar.update(_chunk_job(j))
@@ -160,7 +193,7 @@ def build_dataset(
         **params.to_dict(),
         "split": "by-order" if options.split_by_order else "hash",
         "test_fraction": options.test_fraction,
-        "plans": str(plans),
+        **({"plans": str(plans)} if source is RPLAN else {"source": source.name, source.name: str(plans)}),
         "inputs": len(files),
     }
     manifest = write_dataset(out, splits, parameters=parameters, dropped=dropped, warnings=warnings, shard_size=options.shard_size)

@@ -15,6 +15,7 @@ __all__ = [
     "SEMANTIC_EXTERIOR",
     "SEMANTIC_ROOM",
     "SEMANTIC_ROOF",
+    "SEMANTIC_CAD",
     "SEMANTIC_NAMES",
     "SEGMENT_ORDERS",
     "House",
@@ -24,7 +25,10 @@ __all__ = [
 SEMANTIC_EXTERIOR = 0
 SEMANTIC_ROOM = 1
 SEMANTIC_ROOF = 2
-SEMANTIC_NAMES = {SEMANTIC_EXTERIOR: "exterior wall", SEMANTIC_ROOM: "room wall", SEMANTIC_ROOF: "roof"}
+#: A CAD model's sharp edge (format 1.1): the ABC wireframes of ``hwire build-dataset --from abc``.
+SEMANTIC_CAD = 3
+SEMANTIC_NAMES = {SEMANTIC_EXTERIOR: "exterior wall", SEMANTIC_ROOM: "room wall", SEMANTIC_ROOF: "roof",
+                  SEMANTIC_CAD: "CAD edge"}
 
 SEGMENT_ORDERS = ("semantic", "zyx")
 
@@ -40,7 +44,7 @@ class House:
     lines : (L, 2) int32
         Segments as vertex-index pairs.
     semantic : (L,) uint8
-        Per segment: 0 exterior wall, 1 room wall, 2 roof.
+        Per segment: 0 exterior wall, 1 room wall, 2 roof, 3 CAD edge.
     component : (L,) int32
         Per segment, the index of its connected component in semantic order.
     room_type : (C,) int16

@@ -17,7 +17,7 @@ from .components import vertex_components
 from .dataset import read_manifest
 from .errors import HousewireError
 from .files import sha256_file
-from .house import SEMANTIC_EXTERIOR, SEMANTIC_NAMES, SEMANTIC_ROOF
+from .house import SEMANTIC_CAD, SEMANTIC_EXTERIOR, SEMANTIC_NAMES, SEMANTIC_ROOF
 from .published import official_files, read_official_file
 from .samples import read_samples_manifest
 from .shard import is_shard_file, read_shard_arrays, shard_layout_problems
@@ -155,11 +155,16 @@ def check_semantics(
         per_comp = np.full(C, -1, dtype=np.int64)
         per_comp[sem_pairs[:, 0]] = sem_pairs[:, 1]
         present = per_comp[per_comp >= 0]
-        if np.any(np.diff(present) < 0):
+        cad = present == SEMANTIC_CAD
+        if cad.any() and not cad.all():
+            out.append("CAD edges (code 3) share a wireframe with house codes 0-2 (a CAD model has only CAD edges)")
+        elif np.any(np.diff(present) < 0):
             out.append("components are not in semantic order (exterior walls, rooms, roof)")
         outer = np.isin(per_comp, [SEMANTIC_EXTERIOR, SEMANTIC_ROOF])
         if np.any(room_type[outer] != -1):
             out.append("room_type must be -1 for exterior and roof components")
+        if np.any(room_type[per_comp == SEMANTIC_CAD] != -1):
+            out.append("room_type must be -1 for CAD components")
     if room_type.size and (room_type.min() < -1 or room_type.max() > MAX_ROOM_TYPE):
         out.append(f"room_type values outside [-1, {MAX_ROOM_TYPE}]")
     return out

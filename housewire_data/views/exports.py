@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from housewire_data.format.files import atomic_write_bytes
-from housewire_data.format.house import SEMANTIC_EXTERIOR, SEMANTIC_ROOF, House
+from housewire_data.format.house import SEMANTIC_CAD, SEMANTIC_EXTERIOR, SEMANTIC_ROOF, House
 from housewire_data.plans.codes import ROOM_TYPE_NAMES
 
 from .mesh import house_mesh, triangulate_faces
@@ -30,7 +30,7 @@ EXPORT_FORMATS = ("obj", "ply", "glb")
 
 
 def part_names(house: House) -> list[str]:
-    """A name per component: ``exterior``, ``room_<k>_<type>``, ``roof``."""
+    """A name per component: ``exterior``, ``room_<k>_<type>``, ``roof``, ``cad_<k>``."""
     names = []
     for c in range(house.n_components):
         seg = house.component == c
@@ -39,6 +39,8 @@ def part_names(house: House) -> list[str]:
             names.append("exterior")
         elif sem == SEMANTIC_ROOF:
             names.append("roof")
+        elif sem == SEMANTIC_CAD:
+            names.append(f"cad_{c}")
         else:
             t = int(house.room_type[c])
             names.append(f"room_{c}_" + ROOM_TYPE_NAMES.get(t, "unknown").replace(" ", "_").replace("-", "_"))

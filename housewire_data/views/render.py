@@ -8,7 +8,7 @@ from typing import Sequence
 import numpy as np
 
 from housewire_data.format.files import atomic_write_bytes
-from housewire_data.format.house import SEMANTIC_EXTERIOR, SEMANTIC_ROOF, SEMANTIC_ROOM, House
+from housewire_data.format.house import SEMANTIC_CAD, SEMANTIC_EXTERIOR, SEMANTIC_ROOF, SEMANTIC_ROOM, House
 from housewire_data.plans.codes import CATEGORY_COLORS, ROOM_TYPE_NAMES
 
 __all__ = ["segment_colors", "render_houses", "render_path"]
@@ -16,6 +16,7 @@ __all__ = ["segment_colors", "render_houses", "render_path"]
 EXTERIOR_COLOR = (0.25, 0.25, 0.25)
 ROOF_COLOR = (0.70, 0.20, 0.15)
 UNKNOWN_ROOM_COLOR = (0.15, 0.45, 0.85)
+CAD_COLOR = (0.10, 0.10, 0.10)
 
 
 def _rgb(t: int) -> tuple[float, float, float]:
@@ -43,6 +44,8 @@ def segment_colors(house: House) -> tuple[np.ndarray, dict[str, tuple[float, flo
             col, label = EXTERIOR_COLOR, "exterior walls"
         elif sem == SEMANTIC_ROOF:
             col, label = ROOF_COLOR, "roof"
+        elif sem == SEMANTIC_CAD:
+            col, label = CAD_COLOR, "CAD edges"
         elif sem == SEMANTIC_ROOM and 0 <= int(house.room_type[c]) in CATEGORY_COLORS:
             t = int(house.room_type[c])
             col, label = _rgb(t), ROOM_TYPE_NAMES[t]
