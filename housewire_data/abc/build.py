@@ -52,7 +52,7 @@ class AbcParams:
     max_segments: int = 400  # keep models with fewer segments after merging
     bins: int = N_BINS  # quantization bins per axis; vertices sharing a bin merge
     order: str = "zyx"  # the paper's order for ABC (the only one: CAD models have no semantic groups)
-    loader: str = "c"  # YAML loader of the feature files: c (libyaml) or python
+    loader: str = "fast"  # of the feature files: fast (block style, else c), c (libyaml), python
 
     def __post_init__(self) -> None:
         if self.order != "zyx":
@@ -88,7 +88,7 @@ def _model(path: Path, params: AbcParams) -> tuple[House | None, str | None]:
         check_face_indices(features["surfaces"], n_faces)
         ends = curve_ends(features["curves"], len(vertices))
     except HousewireError as e:
-        where = "" if str(e).startswith(str(path)) else f"{feat.name}: "
+        where = "" if str(e).startswith(str(path)) else f"{feat}: "
         return None, f"{UNREADABLE}: {where}{e}"
     if not len(ends):
         return None, "no segments: the model has no sharp curves"

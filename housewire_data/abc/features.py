@@ -7,7 +7,10 @@ into the OBJ's vertices) and ``vert_parameters``. ``surfaces``: ``type``
 ``Extrusion``, ``BSpline``, ...), ``face_indices`` (0-based into its faces)
 and ``vert_indices``. The files are large (every mesh index is listed), so
 they are read with libyaml's C loader (``yaml.CSafeLoader``, several times
-faster than the pure-Python loader; ``benchmarks/abc_build.py`` measures it).
+faster than the pure-Python loader), or faster still by
+:mod:`housewire_data.abc.fastyaml`, which reads only the values the wireframe
+needs from files in PyYAML's block style and leaves the rest to the C loader
+(``benchmarks/abc_build.py`` measures all three).
 """
 
 from __future__ import annotations
@@ -21,8 +24,9 @@ from housewire_data.format.errors import FormatError, ReadError
 
 __all__ = ["LOADERS", "yaml_loader", "read_features", "check_face_indices"]
 
-#: ``c``: libyaml's ``CSafeLoader`` (the default); ``python``: PyYAML's pure-Python ``SafeLoader``.
-LOADERS = ("c", "python")
+#: ``fast``: :func:`~housewire_data.abc.fastyaml.read_block_features`, falling back to ``c`` (the
+#: default); ``c``: libyaml's ``CSafeLoader``; ``python``: PyYAML's pure-Python ``SafeLoader``.
+LOADERS = ("fast", "c", "python")
 
 
 def yaml_loader(name: str = "c") -> type:
@@ -32,23 +36,25 @@ def yaml_loader(name: str = "c") -> type:
 
     if name not in LOADERS:
         raise ValueError(f"unknown YAML loader {name!r} (known: {', '.join(LOADERS)})")
-    if name == "c":
+    if name in ("c", "fast"):
         return getattr(yaml, "CSafeLoader", yaml.SafeLoader)
     return yaml.SafeLoader
 
 
-def read_features(path: str | Path, loader: str = "c") -> dict[str, list[dict[str, Any]]]:
+def read_features(path: str | Path, loader: str = "fast") -> dict[str, list[dict[str, Any]]]:
     """A feature file's ``curves`` and ``surfaces``.
 
     Parameters
     ----------
     path : path
-    loader : {"c", "python"}
+    loader : {"fast", "c", "python"}
 
     Returns
     -------
     dict
-        ``{"curves": [...], "surfaces": [...]}``, each entry a dict with a ``type``.
+        ``{"curves": [...], "surfaces": [...]}``, each entry a dict with a
+        ``type``; with ``fast``, only the keys the wireframe reads, and their
+        number lists as numpy arrays.
 
     Raises
     ------
@@ -64,6 +70,12 @@ def read_features(path: str | Path, loader: str = "c") -> dict[str, list[dict[st
         data = path.read_bytes()
     except OSError as e:
         raise ReadError(f"{path}: cannot read ({e.strerror or e})") from None
+    if loader == "fast":
+        from .fastyaml import read_block_features
+
+        fast = read_block_features(data)
+        if fast is not None:
+            return fast
     try:
         doc = yaml.load(data, Loader=yaml_loader(loader))
     except yaml.YAMLError as e:
@@ -92,8 +104,8 @@ def check_face_indices(surfaces: list[dict[str, Any]], n_faces: int) -> None:
     n_faces : int
     """
     for k, s in enumerate(surfaces):
-        faces = s.get("face_indices") or []
-        if not faces:
+        faces = s.get("face_indices")
+        if faces is None or len(faces) == 0:
             continue
         try:
             f = np.asarray(faces, dtype=np.int64)

@@ -20,7 +20,7 @@ import numpy as np
 
 from housewire_data.format.files import atomic_write_bytes
 
-__all__ = ["polyhedron_model", "random_prism", "write_model", "model_paths"]
+__all__ = ["block_yaml", "model_paths", "polyhedron_model", "random_prism", "write_model"]
 
 
 def polyhedron_model(
@@ -104,6 +104,41 @@ def random_prism(seed: int | np.random.Generator, sides: tuple[int, int] = (3, 1
     return verts, faces
 
 
+def _scalar(x: Any) -> str:
+    if isinstance(x, bool):
+        return "true" if x else "false"
+    if isinstance(x, float):
+        r = repr(x)
+        return r.replace("e", ".0e") if "e" in r and "." not in r else r  # YAML 1.1 floats need a dot
+    return str(x)
+
+
+def block_yaml(doc: dict[str, list[dict[str, Any]]]) -> str:
+    """``yaml.dump(doc, default_flow_style=False)`` for a feature dict (sections of entries whose
+    values are scalars or lists of scalars), without PyYAML's slow emitter."""
+    out = []
+    for section in sorted(doc):
+        entries = doc[section]
+        if not entries:
+            out.append(f"{section}: []")
+            continue
+        out.append(f"{section}:")
+        for entry in entries:
+            lead = "- "
+            for key in sorted(entry):
+                value = entry[key]
+                if isinstance(value, (list, tuple)):
+                    if len(value):
+                        out.append(f"{lead}{key}:")
+                        out += [f"  - {_scalar(x)}" for x in value]
+                    else:
+                        out.append(f"{lead}{key}: []")
+                else:
+                    out.append(f"{lead}{key}: {_scalar(value)}")
+                lead = "  "
+    return "\n".join(out) + "\n"
+
+
 def model_paths(root: str | Path, model_id: int, digest: str = "0" * 24) -> tuple[Path, Path]:
     """``(mesh, features)`` paths of a model in an ABC chunk."""
     name = f"{model_id:08d}"
@@ -120,14 +155,11 @@ def write_model(root: str | Path, model_id: int, mesh_vertices: np.ndarray, tria
     -------
     (mesh, features) : paths written
     """
-    import yaml
-
     obj, feat = model_paths(root, model_id, digest)
     for p in (obj, feat):
         os.makedirs(p.parent, exist_ok=True)
     lines = [f"v {x!r} {y!r} {z!r}" for x, y, z in np.asarray(mesh_vertices, np.float64).tolist()]
     lines += [f"f {a + 1}//{a + 1} {b + 1}//{b + 1} {c + 1}//{c + 1}" for a, b, c in np.asarray(triangles).tolist()]
     atomic_write_bytes(obj, ("\n".join(lines) + "\n").encode())
-    dumper = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
-    atomic_write_bytes(feat, yaml.dump(features, Dumper=dumper, default_flow_style=False).encode())
+    atomic_write_bytes(feat, block_yaml(features).encode())
     return obj, feat

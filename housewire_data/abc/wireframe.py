@@ -60,7 +60,7 @@ def curve_ends(curves: list[Mapping[str, Any]], n_vertices: int) -> np.ndarray:
     Parameters
     ----------
     curves : list of dict
-        ``sharp``, ``vert_indices`` and optionally ``vert_parameters``.
+        ``sharp``, ``vert_indices`` and optionally ``vert_parameters`` (lists or arrays).
     n_vertices : int
         Vertices of the mesh the indices point into.
 
@@ -80,8 +80,9 @@ def curve_ends(curves: list[Mapping[str, Any]], n_vertices: int) -> np.ndarray:
         if not c.get("sharp"):
             continue
         idx = c.get("vert_indices")
-        if not isinstance(idx, list) or len(idx) < 2:
-            raise FormatError(f"curve {k} has {len(idx) if isinstance(idx, list) else 'no'} vertex indices, expected 2 or more")
+        listed = isinstance(idx, (list, np.ndarray))
+        if not listed or len(idx) < 2:
+            raise FormatError(f"curve {k} has {len(idx) if listed else 'no'} vertex indices, expected 2 or more")
         try:
             idx = np.asarray(idx, dtype=np.int64)
         except (TypeError, ValueError):
