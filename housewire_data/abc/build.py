@@ -29,7 +29,7 @@ from housewire_data.format.house import House
 
 from .features import LOADERS, check_face_indices, read_features
 from .layout import features_path, mesh_path, model_id, model_inputs
-from .obj import read_obj
+from .obj import open_obj
 from .wireframe import (
     N_BINS,
     cad_house,
@@ -39,7 +39,7 @@ from .wireframe import (
     planar_rejection,
 )
 
-__all__ = ["AbcParams", "build_model", "ABC", "build_abc_dataset"]
+__all__ = ["ABC", "AbcParams", "build_abc_dataset", "build_model"]
 
 UNREADABLE = "unreadable or inconsistent file"
 
@@ -84,9 +84,10 @@ def _model(path: Path, params: AbcParams) -> tuple[House | None, str | None]:
     if why is not None:
         return None, why
     try:
-        vertices, n_faces = read_obj(path)
-        check_face_indices(features["surfaces"], n_faces)
-        ends = curve_ends(features["curves"], len(vertices))
+        mesh = open_obj(path)
+        check_face_indices(features["surfaces"], mesh.n_faces)
+        ends = curve_ends(features["curves"], mesh.n_vertices)
+        points = mesh.positions(ends.reshape(-1)) if len(ends) else None
     except HousewireError as e:
         where = "" if str(e).startswith(str(path)) else f"{feat}: "
         return None, f"{UNREADABLE}: {where}{e}"
@@ -94,7 +95,7 @@ def _model(path: Path, params: AbcParams) -> tuple[House | None, str | None]:
         return None, "no segments: the model has no sharp curves"
     # each curve's two ends as points of their own: the merge joins the curves that meet
     try:
-        points, lines = merge_quantized(normalize(vertices[ends.reshape(-1)]),
+        points, lines = merge_quantized(normalize(points),
                                         np.arange(2 * len(ends)).reshape(-1, 2), params.bins)
     except HousewireError as e:
         return None, f"no segments: {e}"

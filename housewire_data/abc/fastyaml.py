@@ -30,10 +30,8 @@ import numpy as np
 __all__ = ["read_block_features"]
 
 # a key of a top-level entry: "- key: value" (the entry's first) or "  key: value"
-_KEY = re.compile(rb"^(- |  )([A-Za-z_][A-Za-z0-9_]*):[ ]?(.*?)[ ]*$", re.M)
-_SECTION = re.compile(rb"^([A-Za-z_][A-Za-z0-9_]*):[ ]*(.*?)[ ]*$", re.M)
-# a line of a section that is neither an entry's first line nor indented below it
-_STRAY = re.compile(rb"^(?!- |  |$)", re.M)
+_KEY = re.compile(rb"^(- |  )([A-Za-z_][A-Za-z0-9_]*):[ ]?(.*?)[ ]*$", re.MULTILINE)
+_SECTION = re.compile(rb"^([A-Za-z_][A-Za-z0-9_]*):[ ]*(.*?)[ ]*$", re.MULTILINE)
 _WANTED = {b"curves": {b"type", b"sharp", b"vert_indices", b"vert_parameters"},
            b"surfaces": {b"type", b"face_indices"}}
 _LISTS = {b"vert_indices": np.int64, b"vert_parameters": np.float64, b"face_indices": np.int64}
@@ -41,15 +39,20 @@ _BOOLS = {b"true": True, b"false": False, b"True": True, b"False": False}
 
 
 def _numbers(block: bytes, dtype) -> np.ndarray | None:
-    """``  - 1\\n  - 2\\n`` to its numbers, or None if the block is anything else."""
-    tokens = block.split()
-    if len(tokens) % 2 or tokens[0::2].count(b"-") != len(tokens) // 2:
+    """``\\n  - 1\\n  - 2\\n`` to its numbers, or None if the block is anything else."""
+    n = block.count(b"\n  - ")
+    if not n or block.count(b"\n") - block.endswith(b"\n") != n:
         return None
     try:
-        return np.array(tokens[1::2], dtype=np.float64).astype(dtype, copy=False) if dtype is np.float64 else \
-            np.array(tokens[1::2]).astype(np.int64)
+        values = np.fromstring(block.replace(b"\n  - ", b" "), sep=" ")  # noqa: NPY201 (text mode is supported)
     except ValueError:
         return None
+    if values.size != n:
+        return None
+    if dtype is np.int64:
+        ints = values.astype(np.int64)
+        return ints if np.array_equal(ints, values) else None
+    return values
 
 
 def read_block_features(data: bytes) -> dict[str, list[dict]] | None:
@@ -78,7 +81,9 @@ def read_block_features(data: bytes) -> dict[str, list[dict]] | None:
                 return None
             continue
         entries, wanted = out[name.decode()], _WANTED[name]
-        if _STRAY.search(data, m.end() + 1, end) is not None:
+        # every line an entry's first ("- "), indented below it, or empty
+        lines = data.count(b"\n", m.end(), end - 1)
+        if lines != sum(data.count(p, m.end(), end) for p in (b"\n- ", b"\n  ", b"\n\n")):
             return None
         keys = list(_KEY.finditer(data, m.end(), end))
         n_items = data.count(b"\n- ", m.end(), end)
@@ -108,7 +113,7 @@ def read_block_features(data: bytes) -> dict[str, list[dict]] | None:
                 entries[-1]["sharp"] = _BOOLS[value]
             else:
                 entries[-1]["type"] = value.decode("utf-8", "replace").strip("'\"")
-    for name in out:
-        if any("type" not in e for e in out[name]):
+    for entries in out.values():
+        if any("type" not in e for e in entries):
             return None
     return out

@@ -22,7 +22,7 @@ import numpy as np
 
 from housewire_data.format.errors import FormatError, ReadError
 
-__all__ = ["LOADERS", "yaml_loader", "read_features", "check_face_indices"]
+__all__ = ["LOADERS", "check_face_indices", "read_features", "yaml_loader"]
 
 #: ``fast``: :func:`~housewire_data.abc.fastyaml.read_block_features`, falling back to ``c`` (the
 #: default); ``c``: libyaml's ``CSafeLoader``; ``python``: PyYAML's pure-Python ``SafeLoader``.

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from housewire_data.format.errors import FormatError
 
-__all__ = ["model_inputs", "features_path", "mesh_path", "model_id"]
+__all__ = ["features_path", "mesh_path", "model_id", "model_inputs"]
 
 
 def _first(folder: Path, marker: str, ext: str) -> Path | None:

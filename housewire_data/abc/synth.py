@@ -71,13 +71,15 @@ def polyhedron_model(
         first = len(tris)
         tris += [(face[0], face[k], face[k + 1]) for k in range(1, len(face) - 1)]
         verts = list(face)
-        corners = np.array([v[i] for i in face])
-        for _ in range(interior):
-            w = rng.dirichlet(np.ones(3))
-            k = int(rng.integers(1, len(face) - 1))
-            v.append(w[0] * corners[0] + w[1] * corners[k] + w[2] * corners[k + 1])
-            verts.append(len(v) - 1)
-            tris.append((face[0], face[k], len(v) - 1))
+        if interior:
+            corners = np.array([v[i] for i in face])
+            w = rng.dirichlet(np.ones(3), size=interior)
+            k = rng.integers(1, len(face) - 1, size=interior)
+            new = w[:, :1] * corners[0] + w[:, 1:2] * corners[k] + w[:, 2:] * corners[k + 1]
+            ids = list(range(len(v), len(v) + interior))
+            v += list(new)
+            verts += ids
+            tris += [(face[0], face[int(j)], i) for j, i in zip(k, ids)]
         surfaces.append({"face_indices": list(range(first, len(tris))), "type": "Plane", "vert_indices": verts})
     return np.array(v), np.array(tris, dtype=np.int64).reshape(-1, 3), {"curves": curves, "surfaces": surfaces}
 

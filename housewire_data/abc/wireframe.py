@@ -19,8 +19,16 @@ from housewire_data.format.errors import FormatError
 from housewire_data.format.house import SEMANTIC_CAD, House
 from housewire_data.format.order import zyx_order
 
-__all__ = ["N_BINS", "planar_rejection", "curve_ends", "normalize", "quantize", "dequantize", "merge_quantized",
-           "cad_house"]
+__all__ = [
+    "N_BINS",
+    "cad_house",
+    "curve_ends",
+    "dequantize",
+    "merge_quantized",
+    "normalize",
+    "planar_rejection",
+    "quantize",
+]
 
 #: Bins per axis, as the paper's models quantize.
 N_BINS = 128

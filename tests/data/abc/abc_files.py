@@ -12,7 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["HASH", "CUBE_FACES", "cube", "bracket", "cylinder", "write_pair", "yml_text"]
+__all__ = ["CUBE_FACES", "HASH", "L_SHAPE", "bracket", "cube", "cylinder", "obj_text", "write_model", "write_pair",
+           "yml_text"]
 
 HASH = "1ffb81a71e5b402e966b9341"
 
@@ -112,8 +113,11 @@ def cylinder(n=8):
     side = [(i, (i + 1) % n, n + i) for i in range(n)] + [((i + 1) % n, n + (i + 1) % n, n + i) for i in range(n)]
     caps = [(0, i, i + 1) for i in range(1, n - 1)] + [(n, n + i + 1, n + i) for i in range(1, n - 1)]
     tris = side + caps
-    circ = lambda base: {"type": "Circle", "sharp": True, "vert_indices": [base + i for i in range(n)] + [base],
-                         "vert_parameters": [round(float(a), 6) for a in ang] + [6.283185]}  # noqa: E731
+
+    def circ(base):
+        return {"type": "Circle", "sharp": True, "vert_indices": [base + i for i in range(n)] + [base],
+                "vert_parameters": [round(float(a), 6) for a in ang] + [6.283185]}
+
     curves = [circ(0), circ(n), {"type": "Line", "sharp": False, "vert_indices": [0, n], "vert_parameters": [0.0, 1.0]}]
     surfaces = [{"type": "Cylinder", "face_indices": list(range(2 * n)), "vert_indices": list(range(2 * n))},
                 {"type": "Plane", "face_indices": list(range(2 * n, 3 * n - 2)), "vert_indices": list(range(n))},

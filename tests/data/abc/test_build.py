@@ -114,7 +114,8 @@ def _chunk(root):
     write_pair(root, 9, obj_text(v, tris), None)  # no feature file
     write_pair(root, 10, None, yml_text(curves, surfaces))  # no mesh
     write_pair(root, 11, obj_text(v, tris), "curves: [\n  - {type: Line")  # not YAML
-    write_pair(root, 12, "v 1.0 2.0\nf 1//1 2//2 3//3\n", yml_text(curves, surfaces))  # a short vertex line
+    broken = "v 1.0 2.0\n" + obj_text(v, tris).split("\n", 1)[1]
+    write_pair(root, 12, broken, yml_text(curves, surfaces))  # a vertex line of two numbers
     n = f"_{HASH}_"
     return {
         1: None, 3: None,
@@ -149,13 +150,13 @@ def built(chunk, tmp_path_factory):
 
 def test_every_rejection_reason_is_recorded(chunk, built):
     root, expected = chunk
-    out, m = built
+    _, m = built
     reasons = {int(d.input.split("/")[-2]): d.reason for d in m.dropped}
     assert set(reasons) == {k for k, v in expected.items() if v is not None}
     for k, reason in reasons.items():
         assert reason.startswith(expected[k]), (k, reason)
     assert reasons[11].endswith("not valid YAML at line 2") and str(root) in reasons[11]
-    assert reasons[12].endswith("1 vertex lines hold 2 numbers, expected 3")
+    assert reasons[12].endswith("_trimesh_000.obj: vertex 1 is not three numbers")
     assert sorted(m.splits["train"] + m.splits.get("test", [])) == [1, 3]
     assert m.parameters["source"] == "abc" and m.parameters["abc"] == str(root) and m.parameters["inputs"] == 12
     assert m.parameters["order"] == "zyx" and m.parameters["max_segments"] == 16 and m.parameters["bins"] == 128
@@ -259,7 +260,8 @@ def test_resume_after_kill_gives_identical_bytes(tmp_path):
     done = len(list((target / ".partial").glob("chunk-*.json")))
     assert 3 <= done < 30, "the run should have been killed part-way"
     assert not (target / "manifest.json").exists()
-    r = subprocess.run(cmd, capture_output=True, text=True, env={**os.environ, "HWIRE_PROGRESS": "1"})
+    r = subprocess.run(cmd, capture_output=True, text=True, env={**os.environ, "HWIRE_PROGRESS": "1"},
+                       check=False)
     assert r.returncode == 0, r.stderr
     assert f"{done * 5}/150" in r.stderr  # the progress bar started from the finished chunks
     assert "wrote" in r.stdout and "0 models rejected" in r.stdout
@@ -301,5 +303,5 @@ def test_cli_build_then_view_render_bench_and_train(chunk, tmp_path):
 def test_cli_error_is_one_line(tmp_path):
     r = CliRunner().invoke(main, ["build-dataset", "--from", "abc", str(tmp_path), "-o", str(tmp_path / "ds")])
     assert r.exit_code == 1
-    assert r.output.strip().splitlines() == [f"hwire: error: {tmp_path}: not an ABC chunk (expected the folders obj/ "
-                                             "and feat/, one folder per model in each)"]
+    assert r.output.strip().splitlines() == [(f"hwire: error: {tmp_path}: not an ABC chunk (expected the folders obj/ "
+                                              "and feat/, one folder per model in each)")]
