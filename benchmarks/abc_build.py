@@ -11,8 +11,10 @@ feature files list every index). Each is built in one process (``--workers
 1``: the rate is per core) with each feature-file reader: ``fast`` (the
 default, :mod:`housewire_data.abc.fastyaml`), ``c`` (libyaml's C loader) and
 ``python`` (PyYAML's pure-Python loader, on fewer models). The machine is
-shared, so each build runs ``--repeat`` times and the best run counts; the
-ratios between readers, measured in the same run, are what carries over.
+shared, so each build runs ``--repeat`` times and the best run counts, and
+the rate is also given in the process's CPU time (what one core does when it
+is not shared); the ratios between readers, measured in the same run, are
+what carries over.
 """
 
 from __future__ import annotations
@@ -43,15 +45,18 @@ def _write(root: Path, n: int, subdivide: int, interior: int, seed: int) -> tupl
     return nbytes // n, verts // n
 
 
-def _rate(root: Path, n: int, out: Path, loader: str, repeat: int, workers: int = 1) -> tuple[float, list[float]]:
-    runs = []
+def _rate(root: Path, n: int, out: Path, loader: str, repeat: int, workers: int = 1
+          ) -> tuple[float, list[float], float]:
+    """Best wall-clock rate, every run's, and the best rate in this process's CPU time (one worker)."""
+    runs, cpu = [], []
     for r in range(repeat):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         m = build_abc_dataset(root, out / f"{loader}-{workers}-{r}", AbcParams(loader=loader), DatasetOptions(),
                               workers=workers, progress=False)
         runs.append(n / (time.perf_counter() - t))
+        cpu.append(n / (time.process_time() - c))
         assert not m.dropped and sum(m.counts.values()) == n, m.dropped[:3]
-    return max(runs), runs
+    return max(runs), runs, max(cpu)
 
 
 def main() -> None:
@@ -71,12 +76,13 @@ def main() -> None:
             for loader in ("fast", "c", "python"):
                 m = n if loader != "python" else max(4, n // 10)
                 sub = root if m == n else _subset(root, tmp / f"{label}-sub", m)
-                best, runs = _rate(sub, m, tmp / "out", loader, args.repeat if loader != "python" else 1)
+                best, runs, cpu = _rate(sub, m, tmp / "out", loader, args.repeat if loader != "python" else 1)
                 rates[loader] = best
                 print(f"  {loader:>6}: {best:7.1f} models/s on one core ({best / TARGET:.2f}x the target of "
-                      f"{TARGET:.0f}; runs: {', '.join(f'{x:.1f}' for x in runs)})")
+                      f"{TARGET:.0f}; runs: {', '.join(f'{x:.1f}' for x in runs)}); in CPU time {cpu:.1f} "
+                      f"models/s ({cpu / TARGET:.2f}x)")
             print(f"  fast / c: {rates['fast'] / rates['c']:.1f}x; c / python: {rates['c'] / rates['python']:.1f}x")
-        best, runs = _rate(tmp / "small", args.n, tmp / "out", "fast", args.repeat, workers=2)
+        best, runs, _ = _rate(tmp / "small", args.n, tmp / "out", "fast", args.repeat, workers=2)
         print(f"small, 2 workers: {best:.1f} models/s (runs: {', '.join(f'{x:.1f}' for x in runs)})")
 
 

@@ -44,7 +44,7 @@ def _numbers(block: bytes, dtype) -> np.ndarray | None:
     if not n or block.count(b"\n") - block.endswith(b"\n") != n:
         return None
     try:
-        values = np.fromstring(block.replace(b"\n  - ", b" "), sep=" ")  # noqa: NPY201 (text mode is supported)
+        values = np.fromstring(block.replace(b"\n  - ", b" "), sep=" ")
     except ValueError:
         return None
     if values.size != n:

@@ -41,7 +41,7 @@ class ObjMesh:
         """
         text = b" ".join(self.lines[i][2:] for i in np.asarray(indices).reshape(-1).tolist())
         try:
-            flat = np.fromstring(text, sep=" ")  # noqa: NPY201 (text mode is supported)
+            flat = np.fromstring(text, sep=" ")
         except ValueError:
             flat = None
         if flat is None or flat.size != 3 * np.size(indices):
