@@ -125,8 +125,13 @@ def build_model(path: Path, params: AbcParams = AbcParams()) -> tuple[House | No
     return house, reason, []
 
 
-#: ABC chunks (``obj/`` and ``feat/``) for :func:`housewire_data.build.pool.build_dataset`.
-ABC = InputSource("abc", "model", model_inputs, build_model, AbcParams)
+def _companions(path: Path) -> list[Path]:
+    return [features_path(path)] if path.suffix == ".obj" else []
+
+
+#: ABC chunks (``obj/`` and ``feat/``) for :func:`housewire_data.build.pool.build_dataset`; a
+#: resumed build notices changed meshes and feature files.
+ABC = InputSource("abc", "model", model_inputs, build_model, AbcParams, _companions)
 
 
 def build_abc_dataset(

@@ -83,6 +83,7 @@ class InputSource:
     list_inputs: Callable[[Path], list[Path]]  # the input folder to its inputs, in order; raises FormatError
     build_one: Callable[[Path, Any], tuple[Any, str | None, list[str]]]  # never raises on bad input
     params_type: type
+    companions: Callable[[Path], list[Path]] | None = None  # other files an input reads (in the fingerprint)
 
 
 #: RPLAN PNG plans (the default source).
@@ -108,9 +109,11 @@ def _chunk_job(args: tuple) -> int:
     return len(files)
 
 
-def _fingerprint(files: list[Path], params: Any, options: DatasetOptions) -> str:
+def _fingerprint(files: list[Path], params: Any, options: DatasetOptions, source: InputSource = RPLAN) -> str:
     h = hashlib.sha256()
     h.update(json.dumps([params.to_dict(), options.chunk_size, __version__], sort_keys=True).encode())
+    if source.companions is not None:
+        files = [g for f in files for g in (f, *source.companions(f)) if g.exists()]
     for f in files:
         st = f.stat()
         h.update(f"{f.name}:{st.st_size}:{st.st_mtime_ns}\n".encode())
@@ -151,7 +154,7 @@ def build_dataset(
     files = source.list_inputs(plans)
     out.mkdir(parents=True, exist_ok=True)
     partial = out / ".partial"
-    stamp = _fingerprint(files, params, options)
+    stamp = _fingerprint(files, params, options, source)
     mark = partial / "fingerprint"
     if partial.exists() and not (mark.exists() and mark.read_text().strip() == stamp):
         shutil.rmtree(partial)  # another input or other parameters: the chunks are not ours

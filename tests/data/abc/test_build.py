@@ -183,6 +183,19 @@ def test_same_seed_same_bytes(chunk, built, tmp_path):
         assert (out / n).read_bytes() == (again / n).read_bytes(), n
 
 
+def test_a_changed_feature_file_restarts_a_resumed_build(tmp_path):
+    from housewire_data.abc.build import ABC
+    from housewire_data.build.pool import _fingerprint
+
+    root = tmp_path / "chunk"
+    write_model(root, 1, cube())
+    files = model_inputs(root)
+    before = _fingerprint(files, AbcParams(), DatasetOptions(), ABC)
+    feat = next((root / "feat").glob("*/*.yml"))
+    feat.write_text(feat.read_text() + "\n")
+    assert _fingerprint(files, AbcParams(), DatasetOptions(), ABC) != before
+
+
 def test_the_three_loaders_agree(chunk, tmp_path):
     root, _ = chunk
     for f in sorted((root / "feat").glob("*/*.yml")):  # flow style: "fast" falls back to the C loader
