@@ -1,7 +1,7 @@
 """``hwire``: the command group, and the one place user errors are reported.
 
 Commands live by area (:mod:`hwire.data`, :mod:`hwire.bench`,
-:mod:`hwire.model`); each parses its options and makes one library call.
+:mod:`hwire.model`, :mod:`hwire.study`); each parses its options and makes one library call.
 Every :class:`housewire_data.HousewireError` becomes a one-line message on
 stderr and exit status 1, never a traceback. (The folder ``cli/`` installs as
 the package ``hwire``.)
@@ -39,8 +39,9 @@ def main() -> None:
 from .bench import bench_cmd, table_cmd  # noqa: E402  (the commands register on main once it exists)
 from .data import DATA_COMMANDS  # noqa: E402
 from .model import pack_cmd, sample_cmd, train_group  # noqa: E402
+from .study import study_group  # noqa: E402
 
-for _cmd in (*DATA_COMMANDS, bench_cmd, table_cmd, train_group, sample_cmd, pack_cmd):
+for _cmd in (*DATA_COMMANDS, bench_cmd, table_cmd, train_group, sample_cmd, pack_cmd, study_group):
     main.add_command(_cmd)
 
 if __name__ == "__main__":  # pragma: no cover

@@ -1,0 +1,75 @@
+"""``hwire study``: a pairwise user study (the paper's Table 2) as a web app
+with a database; thin commands over :mod:`housewire_bench.study`."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from .progress import show_progress
+
+__all__ = ["study_group"]
+
+
+@click.group("study")
+def study_group() -> None:
+    """A pairwise user study: create it, serve it to participants, tabulate the choices."""
+
+
+@study_group.command("create")
+@click.option("-o", "--out", type=click.Path(path_type=Path), required=True, help="The study folder to write.")
+@click.option("--method", "methods", multiple=True, required=True, metavar="NAME=PATH[:split]",
+              help="A method and its houses: a samples folder, a published-layout folder or a dataset "
+                   "(PATH:split for one split). At least two.")
+@click.option("--groups", type=click.IntRange(min=1), default=4, show_default=True,
+              help="Pairs of houses per pairing of methods.")
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--size", type=click.IntRange(min=64), default=480, show_default=True, help="Picture size in pixels.")
+def create_cmd(out: Path, methods: tuple[str, ...], groups: int, seed: int, size: int) -> None:
+    """Draw the pairs, render each house's picture and 3D page, write STUDY/study.sqlite."""
+    from housewire_bench.study.create import create_study, parse_method
+    from housewire_data.views.render import render_houses
+    from housewire_data.views.viewer import write_house_page
+
+    info = create_study(out, [parse_method(m) for m in methods], groups=groups, seed=seed,
+                        render_png=lambda h, p: render_houses([h], p, size=(size, size)),
+                        write_page=write_house_page, progress=show_progress())
+    avail = ", ".join(f"{k} ({n} houses)" for k, n in info["methods"].items())
+    click.echo(f"{out}: {info['pairs']} pairs of {info['houses']} houses from {avail}")
+    click.echo(f"serve it: hwire study serve {out}")
+
+
+@study_group.command("serve")
+@click.argument("study", type=click.Path(path_type=Path))
+@click.option("--host", default="127.0.0.1", show_default=True)
+@click.option("--port", type=click.IntRange(0, 65535), default=8000, show_default=True)
+@click.option("--token", default=None, help="A secret every request must carry (send participants ?token=SECRET).")
+def serve_cmd(study: Path, host: str, port: int, token: str | None) -> None:
+    """Serve STUDY to participants (Starlette under uvicorn) until interrupted."""
+    from housewire_bench.study.app import serve_study
+    from housewire_bench.study.database import StudyDatabase
+
+    with StudyDatabase(study) as db:  # a missing or foreign study: one line, before the server starts
+        n = db.n_pairs
+    link = f"http://{host}:{port}/" + (f"?token={token}" if token else "")
+    click.echo(f"serving {study} ({n} pairs) at {link}", err=True)
+    serve_study(study, host=host, port=port, token=token)
+
+
+@study_group.command("results")
+@click.argument("study", type=click.Path(path_type=Path))
+@click.option("--json", "json_out", type=click.Path(path_type=Path), default=None)
+@click.option("--markdown", "md_out", type=click.Path(path_type=Path), default=None)
+@click.option("--csv", "csv_out", type=click.Path(path_type=Path), default=None, help="The raw choices.")
+def results_cmd(study: Path, json_out: Path | None, md_out: Path | None, csv_out: Path | None) -> None:
+    """The table of the paper's Table 2: row's selection rate minus column's, with counts and 95 % intervals."""
+    from housewire_bench.study.results import (
+        markdown_text,
+        study_results,
+        write_results,
+    )
+
+    res, rows = study_results(study)
+    click.echo(markdown_text(res), nl=False)
+    write_results(res, rows, json_out, md_out, csv_out)

@@ -1,0 +1,127 @@
+"""The participant's page of a study: one self-contained HTML document (no
+network, no library) that drives the JSON API of :mod:`.app`.
+
+It takes the participant id from ``?p=ID``, else from its cookie, else makes
+a random one (and keeps it in the cookie); shows the next pair with its
+progress; a click on a picture opens that house's 3D page (the viewer of
+``hwire view --html``) over the pair, with a button back; the buttons under
+the pictures record the choice; at the end it says thank you. Elements carry
+ids (``left-img``, ``choose-left``, ``viewer``, ``thanks``, ...) so that
+scripts and tests can drive it.
+"""
+
+from __future__ import annotations
+
+import html
+
+__all__ = ["participant_page"]
+
+_PAGE = """<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>__TITLE__</title>
+<meta name="viewport" content="width=device-width, initial-scale=1">
+<style>
+body { margin: 0; font: 15px sans-serif; background: #f4f4f4; color: #222; }
+header { background: #fff; padding: 10px 20px; border-bottom: 1px solid #ddd; }
+h1 { font-size: 18px; margin: 0 0 6px 0; }
+#bar { height: 8px; background: #e3e3e3; border-radius: 4px; overflow: hidden; max-width: 480px; }
+#bar div { height: 100%; background: #3a7bd5; width: 0; }
+main { padding: 16px 20px; }
+.pair { display: flex; gap: 24px; flex-wrap: wrap; }
+figure { margin: 0; background: #fff; padding: 10px; border-radius: 6px; box-shadow: 0 1px 3px #0002; text-align: center; }
+figure img { display: block; width: 360px; height: 360px; object-fit: contain; cursor: zoom-in; }
+button { font: inherit; margin-top: 8px; padding: 6px 18px; cursor: pointer; }
+#viewer { position: fixed; inset: 0; background: #fff; }
+#viewer iframe { border: 0; width: 100%; height: calc(100% - 48px); }
+#viewer div { height: 48px; display: flex; align-items: center; padding: 0 16px; gap: 12px; border-bottom: 1px solid #ddd; }
+#error { color: #b00020; }
+[hidden] { display: none !important; }
+</style></head>
+<body>
+<header><h1>__TITLE__</h1>
+<div>Which house wireframe looks better, more like a real house? <span id="progress"></span></div>
+<div id="bar"><div></div></div></header>
+<main>
+<p id="error" hidden></p>
+<div class="pair" id="pair" hidden>
+ <figure><img id="left-img" alt="house on the left" title="click to inspect in 3D">
+  <button id="choose-left">The left house is better</button></figure>
+ <figure><img id="right-img" alt="house on the right" title="click to inspect in 3D">
+  <button id="choose-right">The right house is better</button></figure>
+</div>
+<p><small>Click a picture to turn the house in 3D; then choose with the buttons.</small></p>
+<div id="thanks" hidden><h2>Thank you!</h2><p>All pairs are done; your choices are recorded.</p></div>
+</main>
+<div id="viewer" hidden><div><button id="close-view">Back to the pair</button><span id="view-side"></span></div>
+<iframe id="view-frame" title="the house in 3D"></iframe></div>
+<script>
+"use strict";
+const ID = /^[A-Za-z0-9_-]{1,64}$/;
+const COOKIE = "hwire_participant";
+function readCookie(name) {
+  const m = document.cookie.split("; ").find(c => c.startsWith(name + "="));
+  return m ? decodeURIComponent(m.slice(name.length + 1)) : null;
+}
+function participantId() {
+  const q = new URLSearchParams(location.search).get("p");
+  if (q !== null) return q;  // the server answers an invalid one with 400, shown below
+  const c = readCookie(COOKIE);
+  if (c && ID.test(c)) return c;
+  const b = new Uint8Array(12);
+  crypto.getRandomValues(b);
+  return Array.from(b, x => x.toString(16).padStart(2, "0")).join("");
+}
+const participant = participantId();
+if (ID.test(participant)) document.cookie = COOKIE + "=" + participant + "; path=/; max-age=31536000; SameSite=Lax";
+document.body.dataset.participant = participant;
+let current = null, busy = false;
+const $ = id => document.getElementById(id);
+function fail(text) { $("error").textContent = text; $("error").hidden = false; $("pair").hidden = true; }
+async function next() {
+  const r = await fetch("/api/next?participant=" + encodeURIComponent(participant));
+  const body = await r.json().catch(() => ({}));
+  if (!r.ok) return fail(body.error || ("the server answered " + r.status));
+  if (body.finished) {
+    current = null; $("pair").hidden = true; $("thanks").hidden = false;
+    $("bar").firstElementChild.style.width = "100%"; $("progress").textContent = "";
+    document.body.dataset.state = "finished";
+    return;
+  }
+  current = body;
+  let pending = 2;
+  const loaded = () => { if (--pending === 0) { document.body.dataset.state = "pair"; document.body.dataset.pair = String(body.pair); } };
+  document.body.dataset.state = "loading";
+  for (const side of ["left", "right"]) { const img = $(side + "-img"); img.onload = loaded; img.onerror = loaded; img.src = body[side]; }
+  $("progress").textContent = "(pair " + (body.done + 1) + " of " + body.total + ")";
+  $("bar").firstElementChild.style.width = (100 * body.done / body.total) + "%";
+  $("pair").hidden = false;
+}
+async function choose(side) {
+  if (!current || busy) return;
+  busy = true;
+  try {
+    const r = await fetch("/api/choice", { method: "POST", headers: { "Content-Type": "application/json" },
+      body: JSON.stringify({ participant: participant, pair: current.pair, choice: side }) });
+    if (!r.ok && r.status !== 409) { const body = await r.json().catch(() => ({})); return fail(body.error || ("the server answered " + r.status)); }
+    await next();
+  } finally { busy = false; }
+}
+function inspect(side) {
+  if (!current) return;
+  $("view-side").textContent = "the " + side + " house: drag to rotate, wheel to zoom";
+  $("view-frame").src = current[side].replace(/\\.png$/, ".html");
+  $("viewer").hidden = false;
+  document.body.dataset.viewing = side;
+}
+$("left-img").addEventListener("click", () => inspect("left"));
+$("right-img").addEventListener("click", () => inspect("right"));
+$("close-view").addEventListener("click", () => { $("viewer").hidden = true; $("view-frame").src = "about:blank"; delete document.body.dataset.viewing; });
+$("choose-left").addEventListener("click", () => choose("left"));
+$("choose-right").addEventListener("click", () => choose("right"));
+next().catch(e => fail(String(e)));
+</script></body></html>
+"""
+
+
+def participant_page(title: str = "Which house is better?") -> str:
+    """The HTML of the participant's page, titled ``title``."""
+    return _PAGE.replace("__TITLE__", html.escape(title))
