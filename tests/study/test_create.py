@@ -1,0 +1,84 @@
+"""``hwire study create``: every path kind, the folder it writes, seeds, and bad input."""
+
+import sqlite3
+
+import pytest
+from click.testing import CliRunner
+from hwire.main import main
+from PIL import Image
+
+from tests.study.conftest import small_sources
+
+
+def _create(args):
+    return CliRunner().invoke(main, ["study", "create", *map(str, args)])
+
+
+def test_create_writes_pictures_pages_and_the_design(tmp_path):
+    methods = small_sources(tmp_path)
+    r = _create(["-o", tmp_path / "st", "--groups", "2", "--seed", "4", "--size", "96",
+                 *[x for m in methods for x in ("--method", m)]])
+    assert r.exit_code == 0, r.output
+    assert "6 pairs" in r.output and "A (3 houses), B (2 houses), C (2 houses)" in r.output
+    con = sqlite3.connect(tmp_path / "st" / "study.sqlite")
+    assert con.execute("SELECT name, split, houses FROM methods ORDER BY id").fetchall() == [
+        ("A", "train", 3), ("B", None, 2), ("C", None, 2)]
+    pairs = con.execute("""SELECT ha.method, hb.method, p.grp FROM pairs p JOIN houses ha ON ha.id = p.a
+                           JOIN houses hb ON hb.id = p.b ORDER BY p.id""").fetchall()
+    assert pairs == [(0, 1, 0), (0, 1, 1), (0, 2, 0), (0, 2, 1), (1, 2, 0), (1, 2, 1)]
+    stems = [s for (s,) in con.execute("SELECT stem FROM houses")]
+    con.close()
+    files = sorted(p.name for p in (tmp_path / "st" / "houses").iterdir())
+    assert files == sorted([f"{s}.png" for s in stems] + [f"{s}.html" for s in stems])
+    with Image.open(tmp_path / "st" / "houses" / f"{stems[0]}.png") as im:
+        assert im.size == (96, 96)
+    page = (tmp_path / "st" / "houses" / f"{stems[0]}.html").read_text()
+    assert "const HOUSE" in page and "A" not in page.split("<title>")[1].split("</title>")[0]  # blind
+
+
+def test_same_seed_same_bytes(tmp_path):
+    from housewire_bench.study.create import create_study, parse_method
+
+    sources = small_sources(tmp_path)
+    for name in ("one", "two"):
+        assert _create(["-o", tmp_path / name, "--size", "64", "--seed", "9",
+                        *[x for m in sources for x in ("--method", m)]]).exit_code == 0
+
+    def files(name):
+        return {p.relative_to(tmp_path / name): p.read_bytes() for p in sorted((tmp_path / name).rglob("*"))
+                if p.is_file()}
+
+    assert files("one") == files("two") and len(files("one")) == 1 + 2 * 7  # 6 pairs of 7 houses
+    create_study(tmp_path / "other", [parse_method(m) for m in sources], seed=8)
+    assert (tmp_path / "one" / "study.sqlite").read_bytes() != (tmp_path / "other" / "study.sqlite").read_bytes()
+
+
+@pytest.mark.parametrize("case, needle", [
+    ("one method", "at least two --method"),
+    ("same names", "names must differ"),
+    ("no equals", "expected NAME=PATH"),
+    ("missing path", "no such file"),
+    ("missing split", "no split 'test'"),
+    ("existing study", "a study is already there"),
+])
+def test_bad_input_is_one_line(tmp_path, case, needle):
+    a, b, c = small_sources(tmp_path)
+    out = tmp_path / "st"
+    args = {"one method": [a], "same names": [a, a], "no equals": [a, "B"],
+            "missing path": [a, f"M={tmp_path / 'missing'}"], "missing split": [a, f"B={tmp_path / 'b'}:test"],
+            "existing study": [a, b]}[case]
+    if case == "existing study":
+        assert _create(["-o", out, "--method", a, "--method", c]).exit_code == 0
+        before = (out / "study.sqlite").read_bytes()
+    r = _create(["-o", out, *[x for m in args for x in ("--method", m)]])
+    assert r.exit_code == 1, r.output
+    assert r.output.count("\n") == 1 and r.output.startswith("hwire: error:") and needle in r.output, r.output
+    if case == "existing study":
+        assert (out / "study.sqlite").read_bytes() == before  # nothing recorded is overwritten
+    else:
+        assert not (out / "study.sqlite").exists()
+
+
+def test_serve_refuses_a_missing_study_in_one_line(tmp_path):
+    r = CliRunner().invoke(main, ["study", "serve", str(tmp_path / "nothing"), "--port", "0"])
+    assert r.exit_code == 1 and r.output.count("\n") == 1 and "no such study database" in r.output
