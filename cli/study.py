@@ -26,7 +26,9 @@ def study_group() -> None:
               help="Pairs of houses per pairing of methods.")
 @click.option("--seed", type=int, default=0, show_default=True)
 @click.option("--size", type=click.IntRange(min=64), default=480, show_default=True, help="Picture size in pixels.")
-def create_cmd(out: Path, methods: tuple[str, ...], groups: int, seed: int, size: int) -> None:
+@click.option("--room-types", is_flag=True,
+              help="Colour rooms by RPLAN type (fair only when every method labels them; default: all rooms alike).")
+def create_cmd(out: Path, methods: tuple[str, ...], groups: int, seed: int, size: int, room_types: bool) -> None:
     """Draw the pairs, render each house's picture and 3D page, write STUDY/study.sqlite."""
     from housewire_bench.study.create import create_study, parse_method
     from housewire_data.views.render import render_houses
@@ -34,7 +36,7 @@ def create_cmd(out: Path, methods: tuple[str, ...], groups: int, seed: int, size
 
     info = create_study(out, [parse_method(m) for m in methods], groups=groups, seed=seed,
                         render_png=lambda h, p: render_houses([h], p, size=(size, size)),
-                        write_page=write_house_page, progress=show_progress())
+                        write_page=write_house_page, room_types=room_types, progress=show_progress())
     avail = ", ".join(f"{k} ({n} houses)" for k, n in info["methods"].items())
     click.echo(f"{out}: {info['pairs']} pairs of {info['houses']} houses from {avail}")
     click.echo(f"serve it: hwire study serve {out}")

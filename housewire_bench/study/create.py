@@ -13,11 +13,14 @@ last, so a folder with ``study.sqlite`` is a complete study.
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+
+import numpy as np
 
 from housewire_data.format.errors import UsageError
 from housewire_data.format.house import House
@@ -60,7 +63,7 @@ def _stem(seed: int, method: str, index: int) -> str:
 def create_study(out: str | os.PathLike, methods: Sequence[MethodSpec], groups: int = 4, seed: int = 0,
                  render_png: Callable[[House, Path], object] | None = None,
                  write_page: Callable[[House, Path, str], object] | None = None,
-                 progress: bool = False) -> dict:
+                 room_types: bool = False, progress: bool = False) -> dict:
     """Create the study folder ``out``.
 
     Parameters
@@ -78,6 +81,10 @@ def create_study(out: str | os.PathLike, methods: Sequence[MethodSpec], groups: 
         Writes the picture of a house; ``None`` writes none (a study of pages only).
     write_page : callable ``(house, path, title)``, optional
         Writes the interactive page of a house.
+    room_types : bool
+        Draw rooms in the colours of their RPLAN types. Off by default: a
+        model that does not label room types would be told apart by its
+        colours alone, so every room is drawn alike.
 
     Returns
     -------
@@ -110,6 +117,8 @@ def create_study(out: str | os.PathLike, methods: Sequence[MethodSpec], groups: 
 
     for row in tqdm(rows, desc="houses", unit="house", disable=not progress):
         house = sets[row.method][row.index]
+        if not room_types:
+            house = dataclasses.replace(house, room_type=np.full_like(house.room_type, -1))
         if render_png is not None:
             render_png(house, folder / f"{row.stem}.png")
         if write_page is not None:

@@ -82,3 +82,22 @@ def test_bad_input_is_one_line(tmp_path, case, needle):
 def test_serve_refuses_a_missing_study_in_one_line(tmp_path):
     r = CliRunner().invoke(main, ["study", "serve", str(tmp_path / "nothing"), "--port", "0"])
     assert r.exit_code == 1 and r.output.count("\n") == 1 and "no such study database" in r.output
+
+
+@pytest.mark.parametrize("room_types", [False, True])
+def test_rooms_are_drawn_alike_unless_asked(tmp_path, rect_house, room_types):
+    """A model that labels no room types must not be told apart by its colours."""
+    import numpy as np
+
+    from housewire_bench.study.create import MethodSpec, create_study
+    from housewire_data.format.dataset import write_dataset
+    from housewire_data.format.house import HouseSet
+
+    write_dataset(tmp_path / "typed", {"train": HouseSet.from_houses([rect_house])})
+    drawn = []
+    create_study(tmp_path / "st", [MethodSpec("typed", str(tmp_path / "typed")), MethodSpec("same", str(tmp_path / "typed"))],
+                 groups=1, write_page=lambda h, p, t: drawn.append(h), room_types=room_types)
+    assert len(drawn) == 2 and sorted(rect_house.room_type.tolist()) != [-1, -1]
+    for h in drawn:
+        expected = rect_house.room_type if room_types else np.full_like(rect_house.room_type, -1)
+        assert np.array_equal(h.room_type, expected) and np.array_equal(h.lines, rect_house.lines)
