@@ -92,7 +92,7 @@ def _participant(url, pid, seed, results, errors, start):
     rng = np.random.default_rng(seed)
     sent, seen = [], []
     try:
-        with httpx.Client(base_url=url, timeout=60) as c:
+        with httpx.Client(base_url=url, timeout=60, headers={"X-Study-Token": "s3cret"}) as c:
             start.wait()
             while True:
                 nxt = c.get("/api/next", params={"participant": pid}).json()
@@ -112,19 +112,18 @@ def _participant(url, pid, seed, results, errors, start):
         errors.append(f"{pid}: {e!r}")
 
 
-def test_20_participants_at_once_lose_and_duplicate_nothing(tmp_path):
-    study = make_study(tmp_path, groups=2)  # 6 pairs, 120 choices
+def test_20_participants_at_once_lose_and_duplicate_nothing(gated):
+    study, s = gated  # 6 pairs: 120 choices
     results, errors = {}, []
     start = threading.Barrier(20)
-    with serving(study) as s:
-        threads = [threading.Thread(target=_participant, args=(s.url, f"p{k:02d}", k, results, errors, start))
-                   for k in range(20)]
-        for t in threads:
-            t.start()
-        for t in threads:
-            t.join(timeout=240)
+    threads = [threading.Thread(target=_participant, args=(s.url, f"p{k:02d}", k, results, errors, start))
+               for k in range(20)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(timeout=240)
     assert errors == [] and len(results) == 20
-    stored = _db_choices(study)
+    stored = [c for c in _db_choices(study) if c[0] in results]
     assert len(stored) == 20 * 6 and len({(p, q) for p, q, _ in stored}) == 20 * 6
     assert sorted(stored) == sorted(c for sent, _ in results.values() for c in sent)
     with StudyDatabase(study) as db:
