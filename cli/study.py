@@ -50,13 +50,9 @@ def create_cmd(out: Path, methods: tuple[str, ...], groups: int, seed: int, size
 def serve_cmd(study: Path, host: str, port: int, token: str | None) -> None:
     """Serve STUDY to participants (Starlette under uvicorn) until interrupted."""
     from housewire_bench.study.app import serve_study
-    from housewire_bench.study.database import StudyDatabase
 
-    with StudyDatabase(study) as db:  # a missing or foreign study: one line, before the server starts
-        n = db.n_pairs
-    link = f"http://{host}:{port}/" + (f"?token={token}" if token else "")
-    click.echo(f"serving {study} ({n} pairs) at {link}", err=True)
-    serve_study(study, host=host, port=port, token=token)
+    serve_study(study, host=host, port=port, token=token,
+                announce=lambda url: click.echo(f"serving {study} at {url}", err=True))
 
 
 @study_group.command("results")

@@ -23,6 +23,7 @@ import hmac
 import json
 import os
 import re
+import sqlite3
 from http.cookies import SimpleCookie
 from pathlib import Path
 from urllib.parse import parse_qs
@@ -175,6 +176,10 @@ def create_app(study: str | os.PathLike, token: str | None = None, title: str = 
             return _error(_STATUS[outcome], what)
         return JSONResponse({"recorded": True})
 
+    async def busy(request, exc):
+        # another process holds the database's write lock for over 30 s: try again, not a server fault
+        return _error(503, f"the study database is busy ({exc}); try again")
+
     @contextlib.asynccontextmanager
     async def lifespan(app):
         try:
@@ -187,13 +192,37 @@ def create_app(study: str | os.PathLike, token: str | None = None, title: str = 
         Route(f"/{HOUSES_DIR}/{{name}}", house_file, methods=["GET"]),
         Route("/api/next", next_pair, methods=["GET"]),
         Route("/api/choice", choice, methods=["POST"]),
-    ], lifespan=lifespan)
+    ], lifespan=lifespan, exception_handlers={sqlite3.OperationalError: busy})
     return _TokenGate(app, token) if token else app
 
 
 def serve_study(study: str | os.PathLike, host: str = "127.0.0.1", port: int = 8000, token: str | None = None,
-                log_level: str = "warning") -> None:
-    """Serve the study folder ``study`` with uvicorn until interrupted."""
+                log_level: str = "warning", announce=None) -> None:
+    """Serve the study folder ``study`` with uvicorn until interrupted.
+
+    The study is opened and the address bound before the server starts, so
+    a missing study or a port in use is one :class:`HousewireError`.
+    ``announce(url)`` is called with the address to send participants
+    (``port=0`` picks a free port).
+    """
+    import socket
+
     import uvicorn
 
-    uvicorn.run(create_app(study, token), host=host, port=port, log_level=log_level)
+    from housewire_data.format.errors import UsageError
+
+    app = create_app(study, token)
+    family = socket.AF_INET6 if ":" in host else socket.AF_INET
+    sock = socket.socket(family, socket.SOCK_STREAM)
+    sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+    try:
+        sock.bind((host, port))
+    except OSError as e:
+        sock.close()
+        raise UsageError(f"{host}:{port}: cannot listen there ({e.strerror or e})") from None
+    port = sock.getsockname()[1]
+    if announce is not None:
+        shown = f"[{host}]" if family == socket.AF_INET6 else host
+        announce(f"http://{shown}:{port}/" + (f"?token={token}" if token else ""))
+    server = uvicorn.Server(uvicorn.Config(app, log_level=log_level))
+    server.run(sockets=[sock])

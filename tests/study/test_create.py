@@ -101,3 +101,17 @@ def test_rooms_are_drawn_alike_unless_asked(tmp_path, rect_house, room_types):
     for h in drawn:
         expected = rect_house.room_type if room_types else np.full_like(rect_house.room_type, -1)
         assert np.array_equal(h.room_type, expected) and np.array_equal(h.lines, rect_house.lines)
+
+
+def test_serve_on_a_port_in_use_is_one_line(tmp_path):
+    import socket
+
+    from housewire_bench.study.create import create_study, parse_method
+
+    create_study(tmp_path / "st", [parse_method(m) for m in small_sources(tmp_path)[:2]], groups=1)
+    with socket.socket() as busy:
+        busy.bind(("127.0.0.1", 0))
+        busy.listen()
+        port = busy.getsockname()[1]
+        r = CliRunner().invoke(main, ["study", "serve", str(tmp_path / "st"), "--port", str(port)])
+    assert r.exit_code == 1 and r.output.count("\n") == 1 and f"127.0.0.1:{port}: cannot listen" in r.output
