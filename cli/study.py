@@ -45,7 +45,7 @@ def create_cmd(out: Path, methods: tuple[str, ...], groups: int, seed: int, size
 @study_group.command("serve")
 @click.argument("study", type=click.Path(path_type=Path))
 @click.option("--host", default="127.0.0.1", show_default=True)
-@click.option("--port", type=click.IntRange(0, 65535), default=8000, show_default=True)
+@click.option("--port", type=click.IntRange(0, 65535), default=8000, show_default=True, help="0: any free port.")
 @click.option("--token", default=None, help="A secret every request must carry (send participants ?token=SECRET).")
 def serve_cmd(study: Path, host: str, port: int, token: str | None) -> None:
     """Serve STUDY to participants (Starlette under uvicorn) until interrupted."""
