@@ -37,6 +37,7 @@ __all__ = ["TOKEN_COOKIE", "TOKEN_HEADER", "create_app", "serve_study"]
 #: Where a request may carry the token: ``?token=``, this header, ``Authorization: Bearer``, or this cookie.
 TOKEN_HEADER = "x-study-token"
 TOKEN_COOKIE = "hwire_study_token"
+_TOKEN = re.compile(r"[A-Za-z0-9._~-]{1,256}")
 _FILE = re.compile(r"[0-9a-f]{16}\.(png|html)")
 _MAX_BODY = 64 * 1024
 _STATUS = {Outcome.RECORDED: 200, Outcome.DUPLICATE: 409, Outcome.UNKNOWN_PARTICIPANT: 404,
@@ -106,7 +107,8 @@ def create_app(study: str | os.PathLike, token: str | None = None, title: str = 
     study : path
         A folder ``hwire study create`` wrote.
     token : str, optional
-        Required on every request (403 without it).
+        Required on every request (403 without it): 1-256 characters of
+        ``[A-Za-z0-9._~-]``, safe in a link and a cookie.
     title : str
         The heading of the participant's page.
 
@@ -114,11 +116,17 @@ def create_app(study: str | os.PathLike, token: str | None = None, title: str = 
     ------
     ReadError, FormatError
         No study at ``study``.
+    UsageError
+        A token with other characters.
     """
     from starlette.applications import Starlette
     from starlette.responses import FileResponse, HTMLResponse, JSONResponse
     from starlette.routing import Route
 
+    from housewire_data.format.errors import UsageError
+
+    if token is not None and not _TOKEN.fullmatch(token):
+        raise UsageError("--token: expected 1-256 characters of A-Z a-z 0-9 . _ ~ - (it goes into links and a cookie)")
     study = Path(study)
     db = StudyDatabase(study)
     houses = study / HOUSES_DIR

@@ -88,15 +88,20 @@ async function next() {
   }
   current = body;
   let pending = 2;
-  const loaded = () => { if (--pending === 0) { document.body.dataset.state = "pair"; document.body.dataset.pair = String(body.pair); } };
+  const loaded = () => {
+    if (--pending > 0) return;
+    document.body.dataset.state = "pair"; document.body.dataset.pair = String(body.pair); $("pair").style.opacity = "";
+  };
   document.body.dataset.state = "loading";
+  $("pair").style.opacity = "0.4";
   for (const side of ["left", "right"]) { const img = $(side + "-img"); img.onload = loaded; img.onerror = loaded; img.src = body[side]; }
   $("progress").textContent = "(pair " + (body.done + 1) + " of " + body.total + ")";
   $("bar").firstElementChild.style.width = (100 * body.done / body.total) + "%";
   $("pair").hidden = false;
 }
 async function choose(side) {
-  if (!current || busy) return;
+  // not while the next pair's pictures are still loading: a choice is for the pictures on screen
+  if (!current || busy || document.body.dataset.state !== "pair") return;
   busy = true;
   try {
     const r = await fetch("/api/choice", { method: "POST", headers: { "Content-Type": "application/json" },
@@ -106,7 +111,7 @@ async function choose(side) {
   } finally { busy = false; }
 }
 function inspect(side) {
-  if (!current) return;
+  if (!current || document.body.dataset.state !== "pair") return;
   $("view-side").textContent = "the " + side + " house: drag to rotate, wheel to zoom";
   $("view-frame").src = current[side].replace(/\\.png$/, ".html");
   $("viewer").hidden = false;

@@ -79,9 +79,12 @@ def test_bad_input_is_one_line(tmp_path, case, needle):
         assert not (out / "study.sqlite").exists()
 
 
-def test_serve_refuses_a_missing_study_in_one_line(tmp_path):
+def test_serve_refuses_a_missing_study_and_a_bad_token_in_one_line(tmp_path):
     r = CliRunner().invoke(main, ["study", "serve", str(tmp_path / "nothing"), "--port", "0"])
     assert r.exit_code == 1 and r.output.count("\n") == 1 and "no such study database" in r.output
+    for token in ("", "a;b", "x" * 257):
+        r = CliRunner().invoke(main, ["study", "serve", str(tmp_path / "nothing"), "--token", token])
+        assert r.exit_code == 1 and r.output.count("\n") == 1 and "--token: expected" in r.output, token
 
 
 @pytest.mark.parametrize("room_types", [False, True])
