@@ -64,11 +64,12 @@ def _bad_inputs(tmp_path, tiny_dataset):
         "sample zero-byte": (["sample", "--checkpoint", zero, "-o", tmp_path / "s1"], "empty file"),
         "sample truncated": (["sample", "--checkpoint", truncated, "-o", tmp_path / "s2"], "not a readable housewire checkpoint"),
         "pack": (["pack", zero, "-o", tmp_path / "packed.pt"], "empty file"),
+        "study": (["study", "results", missing], "no such study database"),
     }
 
 
 CASES = ["validate", "info", "render", "import-official", "export", "view", "segment", "synth-plans", "render-plan",
-         "build-dataset", "augment", "bench", "table", "train", "sample zero-byte", "sample truncated", "pack"]
+         "build-dataset", "augment", "bench", "table", "train", "sample zero-byte", "sample truncated", "pack", "study"]
 
 
 @pytest.mark.parametrize("case", CASES)
