@@ -2,7 +2,7 @@
 
 A plan is drawn on a local grid and then centred in the 256 x 256 image:
 
-1. an exterior outline: a rectangle with corner and edge notches (L, T, U,
+1. an exterior outline: a rectangle of odd sides with corner and edge notches (L, T, U,
    notched and stepped shapes, 4 to about 20 corners);
 2. rooms by recursive splitting of the inside with 3-pixel interior walls, the
    largest room merged with a neighbour into a (usually non-rectangular)
@@ -82,10 +82,21 @@ def _opened(mask: np.ndarray, k: int) -> np.ndarray:
     return m.astype(bool)
 
 
+def _odd(rng: np.random.Generator, lo: int, hi: int) -> int:
+    """An odd integer drawn uniformly from ``lo ... hi`` (both included, ``hi - lo >= 1``)."""
+    first = lo | 1
+    return first + 2 * int(rng.integers(0, (hi - first) // 2 + 1))
+
+
 def _outline(rng: np.random.Generator) -> np.ndarray:
-    """The inside mask ``(H, W) bool`` of a rectilinear outline."""
-    W = int(rng.integers(110, 226))
-    H = int(rng.integers(max(95, int(W * 0.55)), min(226, int(W * 1.3)) + 1))
+    """The inside mask ``(H, W) bool`` of a rectilinear outline.
+
+    ``H`` and ``W`` are odd, so the exterior wall around it (``H + 6`` by
+    ``W + 6`` pixels) is odd too and centres exactly on pixel 128, as RPLAN's
+    plans do: min + max = 256 in rows and columns, every wall on a whole pixel.
+    """
+    W = _odd(rng, 110, 225)
+    H = _odd(rng, max(95, int(W * 0.55)), min(226, int(W * 1.3)))
     m = np.ones((H, W), dtype=bool)
     kind = OUTLINE_KINDS[rng.choice(len(OUTLINE_KINDS), p=_KIND_P)]
 
@@ -410,11 +421,12 @@ def _try_plan(rng: np.random.Generator) -> np.ndarray:
     boundary[front] = BOUNDARY_FRONT_DOOR
 
     local = np.stack([boundary, category, instance, np.where(inside, INSIDE, 0).astype(np.uint8)], axis=-1)
-    # centre the bounding box of the boundary channel at (128, 128)
+    # centre the bounding box of the boundary channel exactly at (128, 128), as
+    # RPLAN does: its sides are odd (the outline's are), so min + max = 256
     rows, cols = np.flatnonzero(boundary.any(1)), np.flatnonzero(boundary.any(0))
     local = local[rows[0] : rows[-1] + 1, cols[0] : cols[-1] + 1]
     h, w = local.shape[:2]
-    if max(h, w) > PLAN_SIZE - 20:
+    if max(h, w) > PLAN_SIZE - 20 or h % 2 == 0 or w % 2 == 0:
         raise _Retry
     r0, c0 = 128 - (h - 1) // 2, 128 - (w - 1) // 2
     out = np.zeros((PLAN_SIZE, PLAN_SIZE, 4), dtype=np.uint8)

@@ -115,19 +115,40 @@ def test_every_room_reachable_through_doors(plans):
         assert n == 1
 
 
-def test_plan_is_centered(plans):
-    for a in plans:
+@pytest.fixture(scope="module")
+def plans_500():
+    """Plans 0 ... 499 of seed 0."""
+    return [generate_plan(np.random.default_rng([0, i])) for i in range(500)]
+
+
+def test_plan_is_centred_exactly_as_rplan_over_500_seeds(plans_500):
+    # RPLAN (docs rplan-format.md): the boundary channel's bounding box has min + max = 256
+    # in rows and columns, so every wall lies on a whole pixel of x = (col - 128) / 128
+    for i, a in enumerate(plans_500):
         b = a[..., 0] > 0
         rows, cols = np.flatnonzero(b.any(1)), np.flatnonzero(b.any(0))
-        assert abs((rows[0] + rows[-1]) / 2 - 128) <= 1 and abs((cols[0] + cols[-1]) / 2 - 128) <= 1
+        assert (rows[0] + rows[-1], cols[0] + cols[-1]) == (256, 256), i
+        assert (rows[-1] - rows[0]) % 2 == 0 and (cols[-1] - cols[0]) % 2 == 0
         assert 100 <= max(len(rows), len(cols)) <= 236
 
 
-def test_set_statistics_in_plausible_ranges():
-    plans = []
-    for i in range(500):
+def test_built_walls_and_rooms_lie_on_whole_pixels():
+    from housewire_data.build.house import BuildParams, build_house
+    from housewire_data.format.house import SEMANTIC_ROOF
+    from housewire_data.plans.rplan import Plan
+
+    for i in range(8):
         a = generate_plan(np.random.default_rng([0, i]))
-        plans.append(Plan(a[..., 0], a[..., 1], a[..., 2], a[..., 3], i))
+        house = build_house(Plan(a[..., 0], a[..., 1], a[..., 2], a[..., 3], i), BuildParams(wall_height=30.0))[0]
+        walls = np.unique(house.lines[house.semantic != SEMANTIC_ROOF])
+        xy = house.vertices[walls, :2] * 128
+        assert np.array_equal(xy, np.round(xy)), i
+        # and the exterior's extent is centred exactly on 0, like every published house
+        assert np.array_equal(xy.min(0), -xy.max(0)), i
+
+
+def test_set_statistics_in_plausible_ranges(plans_500):
+    plans = [Plan(a[..., 0], a[..., 1], a[..., 2], a[..., 3], i) for i, a in enumerate(plans_500)]
     s = plan_statistics(plans)
     assert 6.0 <= s["rooms"].mean() <= 8.0 and s["rooms"].min() >= 4 and s["rooms"].max() <= 10
     assert s["corners"].min() == 4 and s["corners"].max() >= 12 and 5 <= s["corners"].mean() <= 10
