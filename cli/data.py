@@ -8,6 +8,7 @@ from pathlib import Path
 
 import click
 
+from .lock import locked_output
 from .progress import show_progress
 
 __all__ = ["DATA_COMMANDS"]
@@ -187,8 +188,9 @@ def build_dataset_cmd(plans: Path, out: Path, workers, seed, wall_height, roof, 
 
     params = BuildParams(seed=seed, wall_height=wall_height, roof=roof, roof_max_height=roof_max_height,
                          overhang=overhang, order=order, max_segments=max_segments)
-    m = build_dataset(plans, out, params, DatasetOptions(split_by_order=split_by_order, chunk_size=chunk_size),
-                      workers=workers, progress=show_progress())
+    with locked_output(out):
+        m = build_dataset(plans, out, params, DatasetOptions(split_by_order=split_by_order, chunk_size=chunk_size),
+                          workers=workers, progress=show_progress())
     counts = ", ".join(f"{k} {v}" for k, v in m.counts.items())
     click.echo(f"wrote {out}: {counts}; {len(m.dropped)} plans dropped, {len(m.warnings)} repaired (see manifest.json)")
 
@@ -204,7 +206,8 @@ def augment_cmd(dataset: Path, out: Path, copies: int, seed: int, split: str) ->
     """Write DATASET with K rotated, mirrored, scaled and shifted copies of each house."""
     from housewire_data.augment import augment_dataset
 
-    m = augment_dataset(dataset, out, copies, seed=seed, split=split)
+    with locked_output(out):
+        m = augment_dataset(dataset, out, copies, seed=seed, split=split)
     click.echo(f"wrote {out}: " + ", ".join(f"{k} {v}" for k, v in m.counts.items()))
 
 

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import click
 
+from .lock import locked_output
 from .progress import show_progress
 
 __all__ = ["train_group", "sample_cmd", "pack_cmd", "DEFAULT_RUNS"]
@@ -173,9 +174,10 @@ def sample_cmd(checkpoint, count, out, temperature, top_k, top_p, seed, batch, d
     OUT/v1, and OUT/manifest.json (read by ``hwire bench OUT``)."""
     from housewire_model.generate import sample_houses
 
-    r = sample_houses(checkpoint, count, out, temperature=temperature, top_k=top_k, seed=seed, batch=batch,
-                      device=device, prefix=prefix, keep=keep, max_segments=max_segments, cache=not no_cache,
-                      progress=show_progress(quiet), overwrite=overwrite, top_p=top_p)
+    with locked_output(out):
+        r = sample_houses(checkpoint, count, out, temperature=temperature, top_k=top_k, seed=seed, batch=batch,
+                          device=device, prefix=prefix, keep=keep, max_segments=max_segments, cache=not no_cache,
+                          progress=show_progress(quiet), overwrite=overwrite, top_p=top_p)
     click.echo(f"wrote {r.written} houses to {out} in {r.seconds:.1f} s"
                + (f"; {len(r.invalid)} sequences decoded to no valid house (listed in {out}/manifest.json)" if r.invalid else ""))
 

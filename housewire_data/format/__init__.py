@@ -16,14 +16,16 @@ module             what it holds
 ``components``     connected components, semantics implied by their order
 ``order``          the semantic and z-y-x segment orders
 ``files``          atomic writes, checksums, reproducible archives
+``lock``           one writer per output folder (:func:`output_lock`)
 ``errors``         the error tree
 ``version``        the package and format versions
 =================  =========================================================
 """
 
 from .dataset import DroppedInput, Manifest, read_dataset, write_dataset
-from .errors import FormatError, GeometryError, HousewireError, PlanError, ReadError, UsageError, VersionError
+from .errors import FormatError, GeometryError, HousewireError, LockError, PlanError, ReadError, UsageError, VersionError
 from .house import SEMANTIC_EXTERIOR, SEMANTIC_NAMES, SEMANTIC_ROOF, SEMANTIC_ROOM, House, HouseSet
+from .lock import output_lock
 from .open import input_kind, open_houses, scan_wireframes
 from .samples import SamplesManifest, read_samples_manifest, write_samples_manifest
 from .shard import read_shard, write_shard
@@ -57,4 +59,6 @@ __all__ = [
     "GeometryError",
     "ReadError",
     "UsageError",
+    "LockError",
+    "output_lock",
 ]

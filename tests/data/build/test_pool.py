@@ -87,6 +87,41 @@ def test_resume_after_kill_gives_identical_bytes(plans_dir, built, tmp_path):
     assert not (target / ".partial").exists()
 
 
+def test_a_second_concurrent_run_is_refused_while_the_first_finishes_intact(plans_dir, built, tmp_path):
+    from click.testing import CliRunner
+    from hwire.main import main
+
+    from housewire_data.format.lock import read_holder
+
+    out, _ = built
+    target = tmp_path / "busy"
+    cmd = [sys.executable, "-m", "hwire.main", "build-dataset", str(plans_dir), "-o", str(target),
+           "--seed", "5", "--chunk-size", "10", "--workers", "1"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 60
+    while time.time() < deadline and (read_holder(target) or {}).get("pid") != proc.pid:
+        time.sleep(0.02)
+    assert (read_holder(target) or {}).get("pid") == proc.pid, "the first run never took the lock"
+    runs = {
+        "build-dataset": ["build-dataset", str(plans_dir), "-o", str(target), "--seed", "5", "--workers", "1"],
+        "augment": ["augment", str(out), "-o", str(target)],
+        "sample": ["sample", "--checkpoint", str(tmp_path / "none.pt"), "-o", str(target)],
+    }
+    for name, args in runs.items():
+        r = CliRunner().invoke(main, args)
+        assert r.exit_code == 1, (name, r.output)
+        assert r.stderr == (f"hwire: error: {target}: another hwire run is writing this folder (pid {proc.pid}, "
+                            f"started {read_holder(target)['started']}, 'hwire {' '.join(cmd[3:])}'); "
+                            "wait for it to finish or choose another -o\n"), name
+    assert proc.poll() is None or proc.returncode == 0  # refused while the first was still at work
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 0, err
+    names = sorted(p.name for p in out.iterdir())
+    assert names == sorted(p.name for p in target.iterdir())  # no lock file, no .partial left
+    for n in names:
+        assert (out / n).read_bytes() == (target / n).read_bytes(), n
+
+
 def test_defects_are_handled_and_recorded(tmp_path):
     plans = tmp_path / "plans"
     synth_plans(12, plans, seed=2, defects=True, progress=False)
