@@ -86,20 +86,35 @@ def import_official_cmd(directory: Path, out: Path, split: str) -> None:
 @click.option("--mesh", is_flag=True, help="With --format: also the faces (floors, ceilings, walls, roof faces).")
 @click.option("--split", default="all", show_default=True, help="all, train, test, ...")
 @click.option("--index", "-i", type=int, default=None, help="With --format: one house only (OUT is then a file).")
+@click.option("--max-segments", type=click.IntRange(min=1), default=None,
+              help="With --layout official: leave out houses of more than N segments (130: what the published model takes).")
 @click.option("-o", "--out", type=click.Path(path_type=Path), required=True)
-def export_cmd(path: Path, layout, fmt, mesh: bool, split: str, index, out: Path) -> None:
+def export_cmd(path: Path, layout, fmt, mesh: bool, split: str, index, max_segments, out: Path) -> None:
     """Write PATH in the published layout, or as OBJ / PLY / GLB files people can open."""
     from housewire_data.format.errors import UsageError
 
     if fmt is None:
         if mesh or index is not None:
             raise UsageError("--mesh and --index go with --format")
-        from housewire_data.build.published import export_official
+        from housewire_data.build.published import (
+            PUBLISHED_MODEL_MAX_SEGMENTS,
+            PUBLISHED_MODEL_MAX_TOKENS,
+            export_official,
+        )
 
-        click.echo(f"wrote {export_official(path, out, split=split)} files to {out}")
+        r = export_official(path, out, split=split, max_segments=max_segments)
+        click.echo(f"wrote {r.written} files to {out}"
+                   + (f"; left out {len(r.skipped)} houses of more than {max_segments} segments" if r.skipped else ""))
+        if r.over_model_limit:
+            click.echo(f"hwire: warning: {r.over_model_limit} of {r.written} houses have more than "
+                       f"{PUBLISHED_MODEL_MAX_SEGMENTS} segments ({PUBLISHED_MODEL_MAX_TOKENS} tokens), the published "
+                       f"model's limit (its transformer asserts it); --max-segments {PUBLISHED_MODEL_MAX_SEGMENTS} "
+                       "leaves them out", err=True)
         return
     if layout is not None:
         raise UsageError("give either --layout or --format, not both")
+    if max_segments is not None:
+        raise UsageError("--max-segments goes with --layout official")
     from housewire_data.views.exports import export_houses
 
     written = export_houses(path, out, fmt, mesh=mesh, split=split, index=index)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -10,12 +11,29 @@ from housewire_data.format.components import house_from_published_order
 from housewire_data.format.dataset import DroppedInput, read_dataset, write_dataset
 from housewire_data.format.errors import FormatError, ReadError
 from housewire_data.format.house import HouseSet
-from housewire_data.format.published import official_files, read_official_file, write_official_file
+from housewire_data.format.published import (
+    official_files,
+    read_official_file,
+    write_official_file,
+)
 from housewire_data.format.validate import check_geometry, check_published_order
 
 from .split import split_by_order, train_test
 
-__all__ = ["source_from_name", "official_name", "import_official", "export_official"]
+__all__ = [
+    "PUBLISHED_MODEL_MAX_SEGMENTS",
+    "PUBLISHED_MODEL_MAX_TOKENS",
+    "OfficialExport",
+    "export_official",
+    "import_official",
+    "official_name",
+    "source_from_name",
+]
+
+#: The published model's limit: its config's ``max_seq_len`` is 520 tokens, 4 a segment, and its
+#: transformer asserts that a sequence fits, so a house of more than 130 segments stops it.
+PUBLISHED_MODEL_MAX_TOKENS = 520
+PUBLISHED_MODEL_MAX_SEGMENTS = PUBLISHED_MODEL_MAX_TOKENS // 4
 
 
 def source_from_name(path: Path) -> int:
@@ -73,21 +91,49 @@ def import_official(directory: str | Path, out: str | Path, split: str = "by-ord
     return len(houses), dropped
 
 
-def export_official(dataset: str | Path, out: str | Path, split: str = "all") -> int:
+@dataclass
+class OfficialExport:
+    """What :func:`export_official` wrote.
+
+    Attributes
+    ----------
+    written : int
+        Files written.
+    skipped : list of DroppedInput
+        The houses left out by ``max_segments`` (``input``: the file name they would have had), with why.
+    over_model_limit : int
+        Of the files written, how many have more than :data:`PUBLISHED_MODEL_MAX_SEGMENTS` segments
+        (more than the published model's 520 tokens).
+    """
+
+    written: int = 0
+    skipped: list[DroppedInput] = field(default_factory=list)
+    over_model_limit: int = 0
+
+
+def export_official(dataset: str | Path, out: str | Path, split: str = "all",
+                    max_segments: int | None = None) -> OfficialExport:
     """Write a dataset (or one split) in the published layout, segment order preserved.
 
     Files are named by source id (``00004.npz`` for plan 4); a source that
     occurs more than once (augmented copies) gets ``-1``, ``-2``, ... suffixes
     after its first file.
 
+    Parameters
+    ----------
+    max_segments : int, optional
+        Leave out the houses of more than this many segments (130: what the
+        published model takes); their names keep their places, so a house's
+        file name does not depend on the filter.
+
     Returns
     -------
-    int
-        Files written.
+    OfficialExport
     """
     houses = read_dataset(dataset, split=split)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    report = OfficialExport()
     seen: dict[str, int] = {}
     for i, h in enumerate(houses):
         name = official_name(h.source, i)
@@ -95,5 +141,11 @@ def export_official(dataset: str | Path, out: str | Path, split: str = "all") ->
         seen[name] = k + 1
         if k:
             name = name.replace(".npz", f"-{k}.npz")
+        n = len(h.lines)
+        if max_segments is not None and n > max_segments:
+            report.skipped.append(DroppedInput(name, f"{n} segments (keeping houses of at most {max_segments})"))
+            continue
         write_official_file(out / name, h.vertices, h.lines)
-    return len(houses)
+        report.written += 1
+        report.over_model_limit += n > PUBLISHED_MODEL_MAX_SEGMENTS
+    return report

@@ -78,3 +78,40 @@ def test_import_export_cli(official_dir, tmp_path):
     r = CliRunner().invoke(main, ["export", str(tmp_path / "ds"), "--layout", "official", "--split", "test", "-o", str(tmp_path / "o")])
     assert r.exit_code == 0, r.output
     assert len(list((tmp_path / "o").glob("*.npz"))) == 1
+
+
+def test_export_official_warns_of_the_published_model_limit_and_filters(official_dir, tmp_path):
+    # the six published houses have 159, 147, 189, 182, 183 and 230 segments: all over 130
+    r = CliRunner().invoke(main, ["import-official", str(official_dir), "-o", str(tmp_path / "ds")])
+    assert r.exit_code == 0, r.output
+    limit = ("houses have more than 130 segments (520 tokens), the published model's limit (its transformer "
+             "asserts it); --max-segments 130 leaves them out\n")
+    r = CliRunner().invoke(main, ["export", str(tmp_path / "ds"), "--layout", "official", "-o", str(tmp_path / "all")])
+    assert r.exit_code == 0, r.output
+    assert r.stdout == f"wrote 6 files to {tmp_path / 'all'}\n"
+    assert r.stderr == "hwire: warning: 6 of 6 " + limit
+    r = CliRunner().invoke(main, ["export", str(tmp_path / "ds"), "--layout", "official", "--max-segments", "182",
+                                  "-o", str(tmp_path / "some")])
+    assert r.exit_code == 0, r.output
+    assert r.stdout == f"wrote 3 files to {tmp_path / 'some'}; left out 3 houses of more than 182 segments\n"
+    assert r.stderr == "hwire: warning: 3 of 3 " + limit
+    assert sorted(p.name for p in (tmp_path / "some").iterdir()) == ["00001.npz", "00002.npz", "00005.npz"]
+    for name in ("00001.npz", "00005.npz"):  # the houses kept are written exactly as without the filter
+        assert (tmp_path / "some" / name).read_bytes() == (tmp_path / "all" / name).read_bytes()
+    r = CliRunner().invoke(main, ["export", str(tmp_path / "ds"), "--layout", "official", "--max-segments", "130",
+                                  "-o", str(tmp_path / "none")])
+    assert r.exit_code == 0 and r.stderr == ""
+    assert r.stdout == f"wrote 0 files to {tmp_path / 'none'}; left out 6 houses of more than 130 segments\n"
+    r = CliRunner().invoke(main, ["export", str(tmp_path / "ds"), "--format", "obj", "--max-segments", "130",
+                                  "-o", str(tmp_path / "obj")])
+    assert r.exit_code == 1 and r.stderr == "hwire: error: --max-segments goes with --layout official\n"
+
+
+def test_export_official_of_small_houses_does_not_warn(tmp_path):
+    from housewire_data.format.dataset import write_dataset
+    from housewire_data.format.house import HouseSet
+
+    write_dataset(tmp_path / "ds", {"train": HouseSet.from_houses([box_house(1), box_house(2, 0.1)])})
+    r = CliRunner().invoke(main, ["export", str(tmp_path / "ds"), "--layout", "official", "-o", str(tmp_path / "o")])
+    assert r.exit_code == 0, r.output
+    assert r.stderr == "" and r.stdout == f"wrote 2 files to {tmp_path / 'o'}\n"

@@ -52,8 +52,8 @@ def test_inferred_structure(imported):
 
 
 def test_export_round_trips_exactly(imported, official_files, tmp_path):
-    n = export_official(imported, tmp_path / "out")
-    assert n == len(official_files)
+    r = export_official(imported, tmp_path / "out")
+    assert (r.written, r.skipped) == (len(official_files), [])
     for src in official_files:
         with np.load(src) as a, np.load(tmp_path / "out" / src.name) as b:
             assert sorted(b.files) == ["lines", "vertices"]
