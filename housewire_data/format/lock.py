@@ -125,8 +125,9 @@ def _acquire(folder: Path, command: str | None) -> tuple[int, LockHolder | None]
 def output_lock(folder: str | os.PathLike, command: str | None = None) -> Iterator[LockHolder | None]:
     """Hold ``folder``'s one-writer lock for the ``with`` block.
 
-    Creates ``folder`` (and its parents) if needed. Child processes forked
-    inside the block (a build's worker pool) share the lock.
+    Creates ``folder`` (and its parents) if needed, and removes it again if
+    the block wrote nothing into it (a run refused for its options). Child
+    processes forked inside the block (a build's worker pool) share the lock.
 
     Parameters
     ----------
@@ -151,8 +152,13 @@ def output_lock(folder: str | os.PathLike, command: str | None = None) -> Iterat
     folder = Path(folder)
     if folder.exists() and not folder.is_dir():
         raise UsageError(f"{folder}: exists and is not a folder")
+    created = not folder.exists()
     folder.mkdir(parents=True, exist_ok=True)
-    fd, stale = _acquire(folder, command)
+    try:
+        fd, stale = _acquire(folder, command)
+    except BaseException:
+        _remove_if_empty(folder, created)
+        raise
     try:
         yield stale
     finally:
@@ -160,3 +166,11 @@ def output_lock(folder: str | os.PathLike, command: str | None = None) -> Iterat
         with contextlib.suppress(FileNotFoundError):
             os.unlink(folder / LOCK_NAME)
         os.close(fd)
+        _remove_if_empty(folder, created)
+
+
+def _remove_if_empty(folder: Path, created: bool) -> None:
+    """A run that stops before writing anything (a refused option) leaves no folder it created."""
+    if created:
+        with contextlib.suppress(OSError):  # not empty, or gone: leave it
+            folder.rmdir()

@@ -46,9 +46,11 @@ def test_lock_records_the_holder_and_is_removed_after(tmp_path):
         assert stale is None
         h = read_holder(out)
         assert h["pid"] == os.getpid() and h["command"] == "hwire test" and h["started"].endswith("Z")
-    assert sorted(out.iterdir()) == []  # the folder stays, the lock file goes
-    with output_lock(out):  # and it can be taken again
-        pass
+    assert not out.exists() and out.parent.is_dir()  # nothing written: the folder it made goes too
+    out.mkdir()
+    with output_lock(out):  # a folder that was there stays, without the lock file
+        (out / "kept").write_text("x")
+    assert [p.name for p in out.iterdir()] == ["kept"]
 
 
 def test_a_live_lock_in_another_process_refuses_at_once_naming_folder_and_process(tmp_path):
