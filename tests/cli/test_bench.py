@@ -118,7 +118,7 @@ def test_passport_per_shape_and_published_rows(dataset, tmp_path):
         assert all(0 <= i < n_r for i in shapes["nearest_reference"])
         # 1-NN is the share of shapes whose nearest is of their own set
         key = f"1-NN-{dist}"
-        assert doc["metrics"][key] == 100.0 * sum(shapes["nn_same_set"]) / (n_r + n_s)
+        assert doc["metrics"][key] == pytest.approx(100.0 * sum(shapes["nn_same_set"]) / (n_r + n_s), rel=1e-12)
     pub = doc["published"]
     assert pub["rows"]["the paper's model"]["MMD-EMD"] == 5.75 and "ECCV 2024" in pub["source"]
     assert "points 32 (paper 4096)" in pub["protocol_differs"]
