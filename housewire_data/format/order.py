@@ -4,7 +4,16 @@
 published files): components exterior first, rooms by their smallest (y, x)
 vertex, roof last; vertices in three blocks (exterior, all rooms, roof), each
 sorted by (z, y, x); each component's segments breadth-first from its first
-vertex, neighbours taken in vertex order, lower index first.
+vertex, neighbours taken in vertex order; each segment written with its
+endpoints in (x, y, z) order (:func:`orient_xyz`).
+
+The orientation rule is the published one, derived from the six published
+houses in ``shared/reference``: every one of their 1,090 segments has its
+endpoint of smaller x first (on equal x, smaller y; then smaller z). On walls
+that is the same as lower index first (they are axis-aligned and vertices are
+sorted by (z, y, x)); on the roof it writes a hip from its ridge end down to
+its eave corner wherever the ridge end has the smaller x, which is why 2 to 13
+roof segments of each published house have first index > second.
 
 ``zyx`` (the paper's ablation): every vertex sorted by (z, y, x), segments
 sorted by their (lower, higher) vertex indices; components keep their semantic
@@ -19,7 +28,7 @@ import numpy as np
 
 from .house import SEMANTIC_EXTERIOR, SEMANTIC_ROOF, House
 
-__all__ = ["ORDERS", "component_order", "bfs_segments", "semantic_order", "zyx_order", "apply_order"]
+__all__ = ["ORDERS", "component_order", "bfs_segments", "orient_xyz", "semantic_order", "zyx_order", "apply_order"]
 
 ORDERS = ("semantic", "zyx")
 
@@ -96,6 +105,38 @@ def bfs_segments(lines: np.ndarray, start: int) -> np.ndarray:
     return np.array(_bfs(_adjacency(lines), start), dtype=np.int64).reshape(-1, 2)
 
 
+def orient_xyz(vertices: np.ndarray, lines: np.ndarray, tol: float = 1e-9) -> np.ndarray:
+    """Each segment with its endpoints in (x, y, z) order, as the published files write them.
+
+    The first endpoint has the smaller x; where the two x differ by at most
+    ``tol`` (a ridge along y, whose computed ends can differ in the last bit),
+    the smaller y; then the smaller z.
+
+    Parameters
+    ----------
+    vertices : (V, 3) float
+    lines : (L, 2) int
+    tol : float
+        Coordinates closer than this count as equal.
+
+    Returns
+    -------
+    (L, 2) int64
+        ``lines`` with some rows swapped; the segment order is kept.
+    """
+    lines = np.asarray(lines, dtype=np.int64).reshape(-1, 2)
+    d = vertices[lines[:, 1]] - vertices[lines[:, 0]]
+    swap = np.zeros(len(lines), dtype=bool)
+    undecided = np.ones(len(lines), dtype=bool)
+    for k in range(3):
+        decided = undecided & (np.abs(d[:, k]) > tol)
+        swap |= decided & (d[:, k] < 0)
+        undecided &= ~decided
+    out = lines.copy()
+    out[swap] = lines[swap, ::-1]
+    return out
+
+
 def _relabel(house: House, order: list[int]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     new_id = np.empty(int(house.component.max()) + 1, dtype=np.int32)
     new_id[order] = np.arange(len(order), dtype=np.int32)
@@ -108,7 +149,7 @@ def _relabel(house: House, order: list[int]) -> tuple[np.ndarray, np.ndarray, np
 
 
 def semantic_order(house: House) -> House:
-    """The house in the published semantic order (see the module docstring)."""
+    """The house in the published semantic order and segment orientation (see the module docstring)."""
     order = component_order(house.vertices, house.lines, house.semantic, house.component)
     comp, room_type, sem_of = _relabel(house, order)
     # vertex blocks: exterior, all rooms together, roof; each sorted by (z, y, x)
@@ -133,8 +174,9 @@ def semantic_order(house: House) -> House:
         out_lines += bfs
         out_comp.append(np.full(len(bfs), c, dtype=np.int32))
     comp = np.concatenate(out_comp)
-    return House.make(house.vertices[new_order], np.array(out_lines, dtype=np.int64), sem_of[comp], comp, room_type,
-                      house.source)
+    vertices = house.vertices[new_order]
+    lines = orient_xyz(vertices, np.array(out_lines, dtype=np.int64))
+    return House.make(vertices, lines, sem_of[comp], comp, room_type, house.source)
 
 
 def zyx_order(house: House) -> House:

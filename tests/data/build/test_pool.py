@@ -12,6 +12,7 @@ from housewire_data.build.pool import DatasetOptions, build_dataset
 from housewire_data.build.split import split_by_hash
 from housewire_data.format.dataset import read_dataset
 from housewire_data.format.house import SEMANTIC_ROOF
+from housewire_data.format.order import orient_xyz
 from housewire_data.plans.check import plan_files
 from housewire_data.plans.rplan import read_plan
 from housewire_data.plans.synth import synth_plans
@@ -45,6 +46,11 @@ def test_invariants_over_synthetic_plans(built, plans_dir):
         xy = h.vertices[wall_v, :2] * 256
         assert np.array_equal(xy, np.round(xy))  # on the 1/256 grid
         assert len(h.lines) < 400
+        # segments oriented as published: (x, y, z) order, so walls lower index first and,
+        # like the 2 to 13 of every published roof, some hips from their ridge end down
+        assert np.array_equal(orient_xyz(h.vertices, h.lines), h.lines)
+        assert np.all(h.lines[walls, 0] < h.lines[walls, 1])
+        assert np.sum(h.lines[~walls, 0] > h.lines[~walls, 1]) >= 2
 
 
 def test_split_is_seeded_hash_of_plan_id(built):

@@ -4,7 +4,7 @@ import numpy as np
 
 from housewire_data.format.components import house_from_published_order
 from housewire_data.format.house import House
-from housewire_data.format.order import bfs_segments, semantic_order, zyx_order
+from housewire_data.format.order import bfs_segments, orient_xyz, semantic_order, zyx_order
 from housewire_data.format.published import read_official_file
 
 
@@ -17,7 +17,7 @@ def shuffled(h, seed):
 
 
 def test_published_vertex_and_wall_order_reproduced_from_any_shuffle(official_files):
-    exact_roofs = 0
+    exact = 0
     for f in official_files:
         v, l = read_official_file(f)
         h = house_from_published_order(v, l)
@@ -28,10 +28,26 @@ def test_published_vertex_and_wall_order_reproduced_from_any_shuffle(official_fi
             assert np.array_equal(o.lines[walls], l[walls])
             assert np.array_equal(o.component, h.component)
         roof = ~walls
-        # roofs: the same segments; the published file writes some hips higher vertex first
-        assert {frozenset(s) for s in o.lines[roof].tolist()} == {frozenset(s) for s in l[roof].tolist()}
-        exact_roofs += [frozenset(s) for s in o.lines[roof].tolist()] == [frozenset(s) for s in l[roof].tolist()]
-    assert exact_roofs >= len(official_files) - 2  # as the conventions doc measured
+        # roofs: the same segments, each oriented as published (some hips ridge end first)
+        assert {tuple(s) for s in o.lines[roof].tolist()} == {tuple(s) for s in l[roof].tolist()}
+        assert np.sum(l[roof, 0] > l[roof, 1]) >= 2  # the published orientation is not lower index first
+        exact += np.array_equal(o.lines, l)
+    # the whole segment array, order and orientation, as published: 4 of the 6 (the other two roofs list
+    # one pair of neighbouring segments the other way round, as the conventions doc measured)
+    assert exact >= len(official_files) - 2
+
+
+def test_every_published_segment_is_oriented_in_xyz_order(official_files):
+    for f in official_files:
+        v, l = read_official_file(f)
+        assert np.array_equal(orient_xyz(v, l), l), f.name
+
+
+def test_orient_xyz_exact():
+    v = np.array([[0.5, 0, 0], [0, 0, 0], [0.5, 0.25, 0], [0.5 + 1e-12, -0.25, 0.5], [0.5, 0.25, -0.5]])
+    lines = np.array([[0, 1], [1, 0], [0, 2], [2, 0], [3, 0], [2, 4]])
+    # x decides; x equal within 1e-9 (3 and 0): y decides; x and y equal: z decides
+    assert orient_xyz(v, lines).tolist() == [[1, 0], [1, 0], [0, 2], [0, 2], [3, 0], [4, 2]]
 
 
 def test_bfs_exact():
