@@ -28,7 +28,7 @@ import numpy as np
 
 from .house import SEMANTIC_EXTERIOR, SEMANTIC_ROOF, House
 
-__all__ = ["ORDERS", "component_order", "bfs_segments", "orient_xyz", "semantic_order", "zyx_order", "apply_order"]
+__all__ = ["ORDERS", "apply_order", "bfs_segments", "component_order", "orient_xyz", "semantic_order", "zyx_order"]
 
 ORDERS = ("semantic", "zyx")
 

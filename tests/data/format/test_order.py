@@ -4,7 +4,12 @@ import numpy as np
 
 from housewire_data.format.components import house_from_published_order
 from housewire_data.format.house import House
-from housewire_data.format.order import bfs_segments, orient_xyz, semantic_order, zyx_order
+from housewire_data.format.order import (
+    bfs_segments,
+    orient_xyz,
+    semantic_order,
+    zyx_order,
+)
 from housewire_data.format.published import read_official_file
 
 
