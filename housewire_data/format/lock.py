@@ -37,13 +37,26 @@ class LockHolder(dict):
     def describe(self) -> str:
         pid = self.get("pid", "?")
         host = self.get("host")
-        where = f"pid {pid}" + (f" on {host}" if host and host != socket.gethostname() else "")
+        here = not host or host == socket.gethostname()
+        where = f"pid {pid}" + ("" if here else f" on {host}")
+        if here and isinstance(pid, int) and not _alive(pid):
+            where += " (gone; a process it started still holds the lock)"
         parts = [where]
         if self.get("started"):
             parts.append(f"started {self['started']}")
         if self.get("command"):
             parts.append(repr(self["command"]))
         return ", ".join(parts)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's process
+        return True
+    return True
 
 
 def read_holder(folder: str | os.PathLike) -> LockHolder | None:
