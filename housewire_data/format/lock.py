@@ -9,8 +9,9 @@ The lock is the kernel's ``flock`` on the file, not the file's existence: the
 kernel releases it when its process ends, however it ends, so a lock left by a
 killed run (its process gone) is simply taken over by the next run. The file
 holds the holder's pid, host, start time and command line, for the message;
-it is removed when the run ends. POSIX only (``fcntl``); on a network file
-system the lock is as good as that system's ``flock``.
+it is removed when the run ends. POSIX only (``fcntl``; where it is missing,
+no lock is taken); on a network file system the lock is as good as that
+system's ``flock``.
 """
 
 from __future__ import annotations
@@ -29,6 +30,13 @@ from .errors import LockError, UsageError
 __all__ = ["LOCK_NAME", "LockHolder", "output_lock", "read_holder"]
 
 LOCK_NAME = ".hwire.lock"
+
+try:
+    import fcntl  # noqa: F401  (POSIX)
+
+    _HAVE_FLOCK = True
+except ImportError:  # pragma: no cover
+    _HAVE_FLOCK = False
 
 
 class LockHolder(dict):
@@ -167,6 +175,9 @@ def output_lock(folder: str | os.PathLike, command: str | None = None) -> Iterat
         raise UsageError(f"{folder}: exists and is not a folder")
     created = not folder.exists()
     folder.mkdir(parents=True, exist_ok=True)
+    if not _HAVE_FLOCK:  # pragma: no cover  (Windows: no flock, no lock)
+        yield None
+        return
     try:
         fd, stale = _acquire(folder, command)
     except BaseException:
