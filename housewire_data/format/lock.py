@@ -129,11 +129,12 @@ def _acquire(folder: Path, command: str | None) -> tuple[int, LockHolder | None]
             continue
         stale = None
         old = os.pread(fd, 1 << 16, 0)
-        if old:
+        if old:  # a killed run's record (an empty file is one killed before it wrote)
             try:
-                stale = LockHolder(json.loads(old))
+                data = json.loads(old)
             except ValueError:
-                stale = LockHolder()
+                data = None
+            stale = LockHolder(data) if isinstance(data, dict) else LockHolder()
         record = _record(command)
         os.ftruncate(fd, 0)
         os.pwrite(fd, record, 0)
