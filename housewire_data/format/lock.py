@@ -129,7 +129,7 @@ def _acquire(folder: Path, command: str | None) -> tuple[int, LockHolder | None]
             continue
         stale = None
         old = os.pread(fd, 1 << 16, 0)
-        if old:  # a killed run's record (an empty file is one killed before it wrote)
+        if old:  # the record of a run that was killed
             try:
                 data = json.loads(old)
             except ValueError:
