@@ -3,17 +3,26 @@
 ``semantic`` (what the paper's model is trained on, reproduced from the
 published files): components exterior first, rooms by their smallest (y, x)
 vertex, roof last; vertices in three blocks (exterior, all rooms, roof), each
-sorted by (z, y, x); each component's segments breadth-first from its first
-vertex, neighbours taken in vertex order; each segment written with its
-endpoints in (x, y, z) order (:func:`orient_xyz`).
+sorted by (z, y, x); each segment written with its endpoints in (x, y, z)
+order (:func:`orient_xyz`); each component's segments breadth-first from its
+first vertex, a vertex's segments taken in the order of the oriented
+``(first, second)`` index pairs sorted.
 
-The orientation rule is the published one, derived from the six published
-houses in ``shared/reference``: every one of their 1,090 segments has its
-endpoint of smaller x first (on equal x, smaller y; then smaller z). On walls
-that is the same as lower index first (they are axis-aligned and vertices are
-sorted by (z, y, x)); on the roof it writes a hip from its ridge end down to
-its eave corner wherever the ridge end has the smaller x, which is why 2 to 13
-roof segments of each published house have first index > second.
+Both rules are the published ones, derived from the six published houses in
+``shared/reference``:
+
+* every one of their 1,090 segments has its endpoint of smaller x first (on
+  equal x, smaller y; then smaller z). On walls (axis-aligned, vertices
+  sorted by (z, y, x)) that is lower index first; on the roof it writes a hip
+  from its ridge end down to its eave corner wherever the ridge end has the
+  smaller x, which is why 2 to 13 roof segments of each published house have
+  first index > second;
+* their segment arrays are what the authors' pipeline plausibly did: the
+  oriented segments sorted by index pair, put in a graph in that order, and
+  walked edge by edge breadth-first (``networkx.edge_bfs``) from each
+  component's first vertex. That reproduces all six whole arrays exactly;
+  taking a vertex's neighbours in plain index order instead reproduces the
+  walls (where the two orders agree) and only 4 of the 6 roofs.
 
 ``zyx`` (the paper's ablation): every vertex sorted by (z, y, x), segments
 sorted by their (lower, higher) vertex indices; components keep their semantic
@@ -59,13 +68,15 @@ def component_order(vertices: np.ndarray, lines: np.ndarray, semantic: np.ndarra
     return comps[np.lexsort((comps, xmin, ymin, rank))].tolist()
 
 
-def _adjacency(lines: np.ndarray) -> dict[int, list[int]]:
+def _adjacency(lines: np.ndarray, sort: bool = True) -> dict[int, list[int]]:
+    """Each vertex's neighbours: in index order, or (``sort=False``) in the order of ``lines``."""
     adj: dict[int, list[int]] = {}
     for a, b in lines.tolist():
         adj.setdefault(a, []).append(b)
         adj.setdefault(b, []).append(a)
-    for v in adj.values():
-        v.sort()
+    if sort:
+        for v in adj.values():
+            v.sort()
     return adj
 
 
@@ -90,7 +101,9 @@ def bfs_segments(lines: np.ndarray, start: int) -> np.ndarray:
 
     All segments of the start vertex first (neighbours in index order), then
     the unlisted segments of the vertices reached from it, and so on; each
-    segment written lower index first.
+    segment written lower index first. (:func:`semantic_order` walks the same
+    way but takes a vertex's segments in the published order, see the module
+    docstring.)
 
     Parameters
     ----------
@@ -163,8 +176,11 @@ def semantic_order(house: House) -> House:
     remap[new_order] = np.arange(len(new_order))
     lines = remap[house.lines]
     vcomp = vertex_comp[new_order]
-    # components are disjoint: one adjacency serves every component's walk
-    adj = _adjacency(lines)
+    vertices = house.vertices[new_order]
+    # the published walk: a vertex's segments in the order of the oriented index pairs sorted
+    # (components are disjoint: one adjacency serves every component's walk)
+    oriented = orient_xyz(vertices, lines)
+    adj = _adjacency(oriented[np.lexsort((oriented[:, 1], oriented[:, 0]))], sort=False)
     # each component's first vertex (room vertices interleave: one block sorted together)
     starts = np.full(len(order), len(vcomp), dtype=np.int64)
     np.minimum.at(starts, vcomp, np.arange(len(vcomp)))
@@ -174,7 +190,6 @@ def semantic_order(house: House) -> House:
         out_lines += bfs
         out_comp.append(np.full(len(bfs), c, dtype=np.int32))
     comp = np.concatenate(out_comp)
-    vertices = house.vertices[new_order]
     lines = orient_xyz(vertices, np.array(out_lines, dtype=np.int64))
     return House.make(vertices, lines, sem_of[comp], comp, room_type, house.source)
 

@@ -21,25 +21,18 @@ def shuffled(h, seed):
     return House.make(h.vertices[perm], inv[h.lines][sp][:, ::-1], h.semantic[sp], h.component[sp], h.room_type)
 
 
-def test_published_vertex_and_wall_order_reproduced_from_any_shuffle(official_files):
-    exact = 0
+def test_published_order_and_orientation_reproduced_exactly_from_any_shuffle(official_files):
     for f in official_files:
         v, l = read_official_file(f)
         h = house_from_published_order(v, l)
+        roof = h.semantic == 2
+        assert np.sum(l[roof, 0] > l[roof, 1]) >= 2  # the published orientation is not lower index first
         for seed in range(3):
             o = semantic_order(shuffled(h, seed))
-            assert np.array_equal(o.vertices, v)
-            walls = h.semantic != 2
-            assert np.array_equal(o.lines[walls], l[walls])
-            assert np.array_equal(o.component, h.component)
-        roof = ~walls
-        # roofs: the same segments, each oriented as published (some hips ridge end first)
-        assert {tuple(s) for s in o.lines[roof].tolist()} == {tuple(s) for s in l[roof].tolist()}
-        assert np.sum(l[roof, 0] > l[roof, 1]) >= 2  # the published orientation is not lower index first
-        exact += np.array_equal(o.lines, l)
-    # the whole segment array, order and orientation, as published: 4 of the 6 (the other two roofs list
-    # one pair of neighbouring segments the other way round, as the conventions doc measured)
-    assert exact >= len(official_files) - 2
+            # the whole house as published: vertices, every segment in order and orientation, components
+            assert np.array_equal(o.vertices, v), f.name
+            assert np.array_equal(o.lines, l), (f.name, seed)
+            assert np.array_equal(o.component, h.component) and np.array_equal(o.semantic, h.semantic)
 
 
 def test_every_published_segment_is_oriented_in_xyz_order(official_files):
