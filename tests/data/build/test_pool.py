@@ -12,6 +12,7 @@ from housewire_data.build.pool import DatasetOptions, build_dataset
 from housewire_data.build.split import split_by_hash
 from housewire_data.format.dataset import read_dataset
 from housewire_data.format.house import SEMANTIC_ROOF
+from housewire_data.format.order import orient_xyz
 from housewire_data.plans.check import plan_files
 from housewire_data.plans.rplan import read_plan
 from housewire_data.plans.synth import synth_plans
@@ -45,6 +46,11 @@ def test_invariants_over_synthetic_plans(built, plans_dir):
         xy = h.vertices[wall_v, :2] * 256
         assert np.array_equal(xy, np.round(xy))  # on the 1/256 grid
         assert len(h.lines) < 400
+        # segments oriented as published: (x, y, z) order, so walls lower index first and,
+        # like the 2 to 13 of every published roof, some hips from their ridge end down
+        assert np.array_equal(orient_xyz(h.vertices, h.lines), h.lines)
+        assert np.all(h.lines[walls, 0] < h.lines[walls, 1])
+        assert np.sum(h.lines[~walls, 0] > h.lines[~walls, 1]) >= 2
 
 
 def test_split_is_seeded_hash_of_plan_id(built):
@@ -85,6 +91,41 @@ def test_resume_after_kill_gives_identical_bytes(plans_dir, built, tmp_path):
     for p in out.iterdir():
         assert (target / p.name).read_bytes() == p.read_bytes(), p.name
     assert not (target / ".partial").exists()
+
+
+def test_a_second_concurrent_run_is_refused_while_the_first_finishes_intact(plans_dir, built, tmp_path):
+    from click.testing import CliRunner
+    from hwire.main import main
+
+    from housewire_data.format.lock import read_holder
+
+    out, _ = built
+    target = tmp_path / "busy"
+    cmd = [sys.executable, "-m", "hwire.main", "build-dataset", str(plans_dir), "-o", str(target),
+           "--seed", "5", "--chunk-size", "10", "--workers", "1"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 60
+    while time.time() < deadline and (read_holder(target) or {}).get("pid") != proc.pid:
+        time.sleep(0.02)
+    assert (read_holder(target) or {}).get("pid") == proc.pid, "the first run never took the lock"
+    runs = {
+        "build-dataset": ["build-dataset", str(plans_dir), "-o", str(target), "--seed", "5", "--workers", "1"],
+        "augment": ["augment", str(out), "-o", str(target)],
+        "sample": ["sample", "--checkpoint", str(tmp_path / "none.pt"), "-o", str(target)],
+    }
+    for name, args in runs.items():
+        r = CliRunner().invoke(main, args)
+        assert r.exit_code == 1, (name, r.output)
+        assert r.stderr == (f"hwire: error: {target}: another hwire run is writing this folder (pid {proc.pid}, "
+                            f"started {read_holder(target)['started']}, 'hwire {' '.join(cmd[3:])}'); "
+                            "wait for it to finish or choose another -o\n"), name
+    assert proc.poll() is None or proc.returncode == 0  # refused while the first was still at work
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 0, err
+    names = sorted(p.name for p in out.iterdir())
+    assert names == sorted(p.name for p in target.iterdir())  # no lock file, no .partial left
+    for n in names:
+        assert (out / n).read_bytes() == (target / n).read_bytes(), n
 
 
 def test_defects_are_handled_and_recorded(tmp_path):

@@ -4,7 +4,12 @@ import numpy as np
 
 from housewire_data.format.components import house_from_published_order
 from housewire_data.format.house import House
-from housewire_data.format.order import bfs_segments, semantic_order, zyx_order
+from housewire_data.format.order import (
+    bfs_segments,
+    orient_xyz,
+    semantic_order,
+    zyx_order,
+)
 from housewire_data.format.published import read_official_file
 
 
@@ -16,22 +21,31 @@ def shuffled(h, seed):
     return House.make(h.vertices[perm], inv[h.lines][sp][:, ::-1], h.semantic[sp], h.component[sp], h.room_type)
 
 
-def test_published_vertex_and_wall_order_reproduced_from_any_shuffle(official_files):
-    exact_roofs = 0
+def test_published_order_and_orientation_reproduced_exactly_from_any_shuffle(official_files):
     for f in official_files:
         v, l = read_official_file(f)
         h = house_from_published_order(v, l)
+        roof = h.semantic == 2
+        assert np.sum(l[roof, 0] > l[roof, 1]) >= 2  # the published orientation is not lower index first
         for seed in range(3):
             o = semantic_order(shuffled(h, seed))
-            assert np.array_equal(o.vertices, v)
-            walls = h.semantic != 2
-            assert np.array_equal(o.lines[walls], l[walls])
-            assert np.array_equal(o.component, h.component)
-        roof = ~walls
-        # roofs: the same segments; the published file writes some hips higher vertex first
-        assert {frozenset(s) for s in o.lines[roof].tolist()} == {frozenset(s) for s in l[roof].tolist()}
-        exact_roofs += [frozenset(s) for s in o.lines[roof].tolist()] == [frozenset(s) for s in l[roof].tolist()]
-    assert exact_roofs >= len(official_files) - 2  # as the conventions doc measured
+            # the whole house as published: vertices, every segment in order and orientation, components
+            assert np.array_equal(o.vertices, v), f.name
+            assert np.array_equal(o.lines, l), (f.name, seed)
+            assert np.array_equal(o.component, h.component) and np.array_equal(o.semantic, h.semantic)
+
+
+def test_every_published_segment_is_oriented_in_xyz_order(official_files):
+    for f in official_files:
+        v, l = read_official_file(f)
+        assert np.array_equal(orient_xyz(v, l), l), f.name
+
+
+def test_orient_xyz_exact():
+    v = np.array([[0.5, 0, 0], [0, 0, 0], [0.5, 0.25, 0], [0.5 + 1e-12, -0.25, 0.5], [0.5, 0.25, -0.5]])
+    lines = np.array([[0, 1], [1, 0], [0, 2], [2, 0], [3, 0], [2, 4]])
+    # x decides; x equal within 1e-9 (3 and 0): y decides; x and y equal: z decides
+    assert orient_xyz(v, lines).tolist() == [[1, 0], [1, 0], [0, 2], [0, 2], [3, 0], [4, 2]]
 
 
 def test_bfs_exact():
