@@ -167,7 +167,8 @@ def render_plan_cmd(path: Path, grid: int | None, out: Path) -> None:
 @click.option("--workers", type=click.IntRange(min=1), default=None, help="Processes (default: all cores).")
 @click.option("--seed", type=int, default=0, show_default=True, help="Wall heights and the train/test split.")
 @click.option("--wall-height", type=float, default=None, help="Fixed wall height in px (default: drawn in 28-32 px).")
-@click.option("--roof", type=click.Choice(["hip", "gable", "mansard"]), default="hip", show_default=True)
+@click.option("--roof", type=click.Choice(["hip", "gable", "mansard", "mixed"]), default="hip", show_default=True,
+              help="Roof style; mixed: hip, gable or mansard drawn per plan (seeded by --seed and the plan id).")
 @click.option("--roof-max-height", type=float, default=None, help="Cap in px above the eave (gable, mansard).")
 @click.option("--overhang", type=float, default=8.0, show_default=True, help="Eave offset in px.")
 @click.option("--order", type=click.Choice(["semantic", "zyx"]), default="semantic", show_default=True)

@@ -50,7 +50,8 @@ def random_transform(rng: np.random.Generator, params: AugmentParams = AugmentPa
 def transform_house(house: House, matrix: np.ndarray, shift: np.ndarray, clamp: float = 1.0, order: str = "semantic") -> House:
     """Apply ``v @ matrix.T + shift``, clamp, and re-order."""
     v = np.clip(house.vertices @ np.asarray(matrix).T + shift, -clamp, clamp)
-    moved = House.make(v, house.lines, house.semantic, house.component, house.room_type, house.source)
+    moved = House.make(v, house.lines, house.semantic, house.component, house.room_type, house.source,
+                       roof_style=house.roof_style)
     return apply_order(moved, order)
 
 

@@ -3,7 +3,9 @@
 Read plan -> polygons (exterior and rooms, pixel-index convention) -> prisms
 between ``z = -h/2`` and ``z = +h/2`` -> a CGAL straight-skeleton roof on the
 eave -> normalize -> order -> labels. Pure function of the plan and the
-parameters; the wall height is drawn from ``default_rng([seed, plan_id])``.
+parameters; the wall height is drawn from ``default_rng([seed, plan_id])``,
+and with ``roof="mixed"`` the roof style from ``default_rng([seed, plan_id, 1])``.
+Each house records its roof style and footprint (format v1.1).
 """
 
 from __future__ import annotations
@@ -15,15 +17,16 @@ import numpy as np
 from scipy import ndimage
 from shapely.geometry import Polygon
 
+from housewire_data.condition.footprint import outline_footprint
 from housewire_data.format.errors import GeometryError
 from housewire_data.format.house import SEMANTIC_EXTERIOR, SEMANTIC_ROOF, SEMANTIC_ROOM, House
 from housewire_data.format.order import ORDERS, apply_order
 from housewire_data.plans.rplan import Plan
 
 from .outlines import mask_outline
-from .roof import ROOF_STYLES, eave_polygon, roof_wireframe, skeleton_roof
+from .roof import ROOF_CHOICES, ROOF_STYLES, eave_polygon, roof_wireframe, skeleton_roof
 
-__all__ = ["BuildParams", "plan_center", "prism", "build_house"]
+__all__ = ["BuildParams", "plan_center", "prism", "plan_roof_style", "build_house"]
 
 #: RPLAN pixels per normalized unit: x = (col - cx) / 128.
 SCALE = 128.0
@@ -37,15 +40,15 @@ class BuildParams:
     wall_height: float | None = None  # fixed wall height in px; None: drawn per house from the range
     wall_height_range: tuple[float, float] = (28.0, 32.0)  # as published (56/256 ... 63/256)
     overhang: float = 8.0  # eave offset in px, as published
-    roof: str = "hip"  # hip | gable | mansard
+    roof: str = "hip"  # hip | gable | mansard | mixed (one of the three drawn per plan)
     roof_max_height: float | None = None  # px above the eave, for gable and mansard
     order: str = "semantic"  # semantic | zyx
     max_segments: int = 400  # keep houses with fewer segments, as published
     min_room_pixels: int = 16  # smaller rooms are dropped and recorded
 
     def __post_init__(self) -> None:
-        if self.roof not in ROOF_STYLES:
-            raise ValueError(f"unknown roof style {self.roof!r} (known: {', '.join(ROOF_STYLES)})")
+        if self.roof not in ROOF_CHOICES:
+            raise ValueError(f"unknown roof style {self.roof!r} (known: {', '.join(ROOF_CHOICES)})")
         if self.order not in ORDERS:
             raise ValueError(f"unknown order {self.order!r} (known: {', '.join(ORDERS)})")
 
@@ -68,6 +71,15 @@ def plan_center(boundary: np.ndarray) -> tuple[float, float]:
     if not len(rows):
         raise GeometryError("the boundary channel is empty")
     return (rows[0] + rows[-1]) / 2.0, (cols[0] + cols[-1]) / 2.0
+
+
+def plan_roof_style(params: BuildParams, plan_id: int) -> str:
+    """The roof style of one plan: ``params.roof``, or for ``"mixed"`` one of
+    ``ROOF_STYLES`` drawn uniformly from ``default_rng([seed, plan_id, 1])``."""
+    if params.roof != "mixed":
+        return params.roof
+    rng = np.random.default_rng([params.seed, max(int(plan_id), 0), 1])
+    return ROOF_STYLES[int(rng.integers(len(ROOF_STYLES)))]
 
 
 def prism(outline_xy: np.ndarray, h: float, base: int = 0) -> tuple[np.ndarray, np.ndarray]:
@@ -202,8 +214,9 @@ def build_house(plan: Plan, params: BuildParams = BuildParams()) -> tuple[House,
         room_type.append(rt)
         base += len(v)
 
+    style = plan_roof_style(params, plan.plan_id)
     eave = eave_polygon(ext_xy, params.overhang)
-    rv, faces = skeleton_roof(eave, params.roof, params.roof_max_height)
+    rv, faces = skeleton_roof(eave, style, params.roof_max_height)
     rv, rl = roof_wireframe(rv, faces)
     rv[:, 2] += h / 2
     parts_v.append(rv)
@@ -216,5 +229,7 @@ def build_house(plan: Plan, params: BuildParams = BuildParams()) -> tuple[House,
     v = np.column_stack([(v[:, 0] - cx) / SCALE, (v[:, 1] - cy) / SCALE, v[:, 2] / SCALE])
     if np.abs(v).max() > 1.0:
         raise GeometryError(f"the house does not fit in [-1, 1] (max |coordinate| {np.abs(v).max():.3f})")
-    house = House.make(v, np.vstack(parts_l), np.concatenate(sem), np.concatenate(comp), room_type, plan.plan_id)
+    area, aspect = outline_footprint(ext_xy)
+    house = House.make(v, np.vstack(parts_l), np.concatenate(sem), np.concatenate(comp), room_type, plan.plan_id,
+                       roof_style=style, footprint_area=area, footprint_aspect=aspect)
     return apply_order(house, params.order), notes

@@ -24,10 +24,12 @@ import shapely
 from shapely.geometry import Polygon
 
 from housewire_data.format.errors import GeometryError
+from housewire_data.format.house import ROOF_STYLES
 
-__all__ = ["ROOF_STYLES", "HIP_SLOPE", "eave_polygon", "skeleton_roof", "roof_wireframe"]
+__all__ = ["ROOF_STYLES", "ROOF_CHOICES", "HIP_SLOPE", "eave_polygon", "skeleton_roof", "roof_wireframe"]
 
-ROOF_STYLES = ("hip", "gable", "mansard")
+#: What ``hwire build-dataset --roof`` takes: a style, or ``mixed`` (one drawn per plan).
+ROOF_CHOICES = (*ROOF_STYLES, "mixed")
 HIP_SLOPE = 0.5
 _HIP_ANGLE = math.degrees(math.atan(HIP_SLOPE))
 _MANSARD_FRACTION = 0.6

@@ -17,6 +17,7 @@ __all__ = [
     "SEMANTIC_ROOF",
     "SEMANTIC_NAMES",
     "SEGMENT_ORDERS",
+    "ROOF_STYLES",
     "House",
     "HouseSet",
 ]
@@ -27,6 +28,21 @@ SEMANTIC_ROOF = 2
 SEMANTIC_NAMES = {SEMANTIC_EXTERIOR: "exterior wall", SEMANTIC_ROOM: "room wall", SEMANTIC_ROOF: "roof"}
 
 SEGMENT_ORDERS = ("semantic", "zyx")
+
+#: Roof styles a house may record (format v1.1); a shard stores the index, -1 unknown.
+ROOF_STYLES = ("hip", "gable", "mansard")
+
+
+def _roof_code(style: str | None) -> int:
+    if style is None:
+        return -1
+    if style not in ROOF_STYLES:
+        raise FormatError(f"unknown roof style {style!r} (known: {', '.join(ROOF_STYLES)})")
+    return ROOF_STYLES.index(style)
+
+
+def _optional_float(x) -> float | None:
+    return None if x is None or not np.isfinite(x) else float(x)
 
 
 @dataclass(frozen=True, eq=False)
@@ -48,6 +64,13 @@ class House:
         and unknown rooms.
     source : int
         The RPLAN plan id, -1 where there is none.
+    roof_style : str, optional
+        One of :data:`ROOF_STYLES`, as built; ``None`` unknown (format v1.1).
+    footprint_area : float, optional
+        Area of the exterior outline in square RPLAN pixels; ``None`` unknown.
+    footprint_aspect : float, optional
+        Long side over short side of the exterior outline's bounding box
+        (>= 1); ``None`` unknown.
     """
 
     vertices: np.ndarray
@@ -56,14 +79,23 @@ class House:
     component: np.ndarray
     room_type: np.ndarray
     source: int = -1
+    roof_style: str | None = None
+    footprint_area: float | None = None
+    footprint_aspect: float | None = None
 
     @property
     def n_components(self) -> int:
         return int(self.room_type.shape[0])
 
+    def labels(self) -> dict:
+        """The per-house labels of format v1.1 (``roof_style``, ``footprint_area``,
+        ``footprint_aspect``), to pass on to a house derived from this one."""
+        return {"roof_style": self.roof_style, "footprint_area": self.footprint_area,
+                "footprint_aspect": self.footprint_aspect}
+
     def equals(self, other: "House") -> bool:
-        """Exact equality of every array, dtype included, and of ``source``."""
-        return self.source == other.source and all(
+        """Exact equality of every array, dtype included, of ``source`` and of the labels."""
+        return self.source == other.source and self.labels() == other.labels() and all(
             a.dtype == b.dtype and a.shape == b.shape and np.array_equal(a, b)
             for a, b in zip(self._arrays(), other._arrays())
         )
@@ -72,8 +104,10 @@ class House:
         return (self.vertices, self.lines, self.semantic, self.component, self.room_type)
 
     @classmethod
-    def make(cls, vertices, lines, semantic, component, room_type, source: int = -1) -> "House":
+    def make(cls, vertices, lines, semantic, component, room_type, source: int = -1, roof_style: str | None = None,
+             footprint_area: float | None = None, footprint_aspect: float | None = None) -> "House":
         """Build a house, casting every array to its format dtype."""
+        _roof_code(roof_style)
         return cls(
             vertices=np.ascontiguousarray(vertices, dtype=np.float64).reshape(-1, 3),
             lines=np.ascontiguousarray(lines, dtype=np.int32).reshape(-1, 2),
@@ -81,6 +115,9 @@ class House:
             component=np.ascontiguousarray(component, dtype=np.int32).reshape(-1),
             room_type=np.ascontiguousarray(room_type, dtype=np.int16).reshape(-1),
             source=int(source),
+            roof_style=roof_style,
+            footprint_area=_optional_float(footprint_area),
+            footprint_aspect=_optional_float(footprint_aspect),
         )
 
 
@@ -101,6 +138,10 @@ class HouseSet:
     room_type : (sum C,) int16
     source : (N,) int64
     vertex_offsets, line_offsets, component_offsets : (N + 1,) int64
+    roof_style : (N,) int8
+        Index into :data:`ROOF_STYLES`, -1 unknown (default: all unknown).
+    footprint_area, footprint_aspect : (N,) float64
+        NaN unknown (default: all unknown).
     """
 
     vertices: np.ndarray
@@ -114,6 +155,18 @@ class HouseSet:
     component_offsets: np.ndarray
     #: "semantic" (components contiguous, the published order) or "zyx" (the ablation)
     segment_order: str = "semantic"
+    roof_style: np.ndarray | None = None
+    footprint_area: np.ndarray | None = None
+    footprint_aspect: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        n = self.source.shape[0]
+        # sets read from format 1.0 have no labels: unknown for every house
+        if self.roof_style is None:
+            object.__setattr__(self, "roof_style", np.full(n, -1, dtype=np.int8))
+        for name in ("footprint_area", "footprint_aspect"):
+            if getattr(self, name) is None:
+                object.__setattr__(self, name, np.full(n, np.nan))
 
     def __len__(self) -> int:
         return int(self.source.shape[0])
@@ -134,6 +187,9 @@ class HouseSet:
             component=self.component[l0:l1],
             room_type=self.room_type[c0:c1],
             source=int(self.source[i]),
+            roof_style=ROOF_STYLES[r] if (r := int(self.roof_style[i])) >= 0 else None,
+            footprint_area=_optional_float(self.footprint_area[i]),
+            footprint_aspect=_optional_float(self.footprint_aspect[i]),
         )
 
     def __iter__(self) -> Iterator[House]:
@@ -170,6 +226,11 @@ class HouseSet:
             line_offsets=offsets([h.lines.shape[0] for h in houses]),
             component_offsets=offsets([h.room_type.shape[0] for h in houses]),
             segment_order=segment_order,
+            roof_style=np.array([_roof_code(h.roof_style) for h in houses], dtype=np.int8),
+            footprint_area=np.array([np.nan if h.footprint_area is None else h.footprint_area for h in houses],
+                                    dtype=np.float64),
+            footprint_aspect=np.array([np.nan if h.footprint_aspect is None else h.footprint_aspect for h in houses],
+                                      dtype=np.float64),
         )
 
     @classmethod
@@ -202,6 +263,9 @@ class HouseSet:
             line_offsets=offsets("line_offsets"),
             component_offsets=offsets("component_offsets"),
             segment_order=sets[0].segment_order,
+            roof_style=np.concatenate([s.roof_style for s in sets]),
+            footprint_area=np.concatenate([s.footprint_area for s in sets]),
+            footprint_aspect=np.concatenate([s.footprint_aspect for s in sets]),
         )
 
     def select(self, indices: Sequence[int]) -> "HouseSet":

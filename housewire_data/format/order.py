@@ -134,7 +134,7 @@ def semantic_order(house: House) -> House:
         out_comp.append(np.full(len(bfs), c, dtype=np.int32))
     comp = np.concatenate(out_comp)
     return House.make(house.vertices[new_order], np.array(out_lines, dtype=np.int64), sem_of[comp], comp, room_type,
-                      house.source)
+                      house.source, **house.labels())
 
 
 def zyx_order(house: House) -> House:
@@ -147,7 +147,8 @@ def zyx_order(house: House) -> House:
     remap[new_order] = np.arange(len(new_order))
     lines = np.sort(remap[house.lines], axis=1)
     k = np.lexsort((lines[:, 1], lines[:, 0]))
-    return House.make(house.vertices[new_order], lines[k], sem_of[comp[k]], comp[k], room_type, house.source)
+    return House.make(house.vertices[new_order], lines[k], sem_of[comp[k]], comp[k], room_type, house.source,
+                      **house.labels())
 
 
 def apply_order(house: House, order: str) -> House:

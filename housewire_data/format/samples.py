@@ -5,8 +5,8 @@ A samples folder holds the houses in the published layout (``00000.npz`` ...),
 the same houses as a format v1 dataset in ``v1/`` (split ``samples``, with
 semantics), and ``manifest.json`` (:class:`SamplesManifest`): the checkpoint
 and its config, the sampling settings, the training dataset (the bench's
-default reference), the files written, and every sequence that decoded to no
-valid house, with its reason.
+default reference), the files written, every sequence that decoded to no
+valid house, with its reason, and (format 1.1) each house's condition.
 """
 
 from __future__ import annotations
@@ -42,8 +42,11 @@ class SamplesManifest:
     ``invalid`` lists the sequences that were not written (``index``,
     ``batch``, ``row``, ``segments``, ``reason``). ``model`` names the model
     that sampled them (``3dwire``, ``meshgpt``, ``polygen``; a manifest
-    without the key is ``3dwire``'s). Keys this reader does not know are kept
-    in ``extra`` and written back.
+    without the key is ``3dwire``'s). ``conditions[i]`` (format 1.1) is the
+    condition house ``i`` was sampled under, as
+    ``housewire_data.condition.Condition.to_dict()``; ``None`` (the key
+    absent) for unconditional samples. Keys this reader does not know are
+    kept in ``extra`` and written back.
     """
 
     checkpoint: str
@@ -63,6 +66,7 @@ class SamplesManifest:
     v1: str = "v1"
     format_version: str = FORMAT_VERSION
     model: str = "3dwire"
+    conditions: list[dict[str, Any]] | None = None
     extra: dict[str, Any] = field(default_factory=dict)
 
     @property
@@ -72,7 +76,10 @@ class SamplesManifest:
     def to_dict(self) -> dict[str, Any]:
         d = {k: getattr(self, k) for k in _KEYS if k not in ("format", "written")}
         d.update(format=SAMPLES_FORMAT, written=self.written)
-        return {**{k: d[k] for k in _KEYS}, **self.extra}
+        out = {k: d[k] for k in _KEYS}
+        if self.conditions is not None:
+            out["conditions"] = [dict(c) for c in self.conditions]
+        return {**out, **self.extra}
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any], where: str = "manifest") -> "SamplesManifest":
@@ -90,12 +97,15 @@ class SamplesManifest:
                 prefix=None if d.get("prefix") is None else str(d["prefix"]),
                 keep=None if d.get("keep") is None else str(d["keep"]), v1=str(d.get("v1", "v1")),
                 format_version=str(d["format_version"]), model=str(d.get("model", "3dwire")),
-                extra={k: v for k, v in d.items() if k not in _KEYS},
+                conditions=None if d.get("conditions") is None else [dict(c) for c in d["conditions"]],
+                extra={k: v for k, v in d.items() if k not in _KEYS and k != "conditions"},
             )
         except (KeyError, TypeError, ValueError) as e:
             raise FormatError(f"{where}: malformed samples manifest ({type(e).__name__}: {e})") from None
         if "written" in d and int(d["written"]) != m.written:
             raise FormatError(f"{where}: says {d['written']} houses written but lists {m.written} files")
+        if m.conditions is not None and len(m.conditions) != m.written:
+            raise FormatError(f"{where}: lists {len(m.conditions)} conditions for {m.written} houses written")
         return m
 
 

@@ -13,10 +13,10 @@ import numpy as np
 
 from .errors import FormatError
 from .files import atomic_write_bytes, encode_npz, load_npz
-from .house import SEGMENT_ORDERS, House, HouseSet
+from .house import ROOF_STYLES, SEGMENT_ORDERS, House, HouseSet
 from .version import FORMAT_NAME, FORMAT_VERSION, check_version
 
-__all__ = ["SHARD_KEYS", "encode_shard", "write_shard", "read_shard", "read_shard_arrays", "shard_layout_problems",
+__all__ = ["SHARD_KEYS", "LABEL_KEYS", "encode_shard", "write_shard", "read_shard", "read_shard_arrays", "shard_layout_problems",
            "is_shard_file"]
 
 #: Keys of a shard and their dtypes (``None``: a 0-d string array).
@@ -35,13 +35,29 @@ SHARD_KEYS: dict[str, Any] = {
     "component_offsets": np.int64,
 }
 
+#: Per-house labels added in format 1.1, each (N,); a 1.0 shard has none of
+#: them and reads as all unknown (-1, NaN).
+LABEL_KEYS: dict[str, Any] = {
+    "roof_style": np.int8,
+    "footprint_area": np.float64,
+    "footprint_aspect": np.float64,
+}
+
+
+def _minor(version: Any) -> int:
+    version = str(version.item() if isinstance(version, np.ndarray) else version)
+    try:
+        return int(version.split(".")[1])
+    except (IndexError, ValueError):
+        return 0
+
 
 def _str_array(s: str) -> np.ndarray:
     return np.array(s, dtype=f"<U{max(1, len(s))}")
 
 
 def encode_shard(houses: HouseSet | Iterable[House], compress: bool = True) -> bytes:
-    """The bytes of a format v1 shard holding ``houses``."""
+    """The bytes of a format v1 shard (of :data:`FORMAT_VERSION`) holding ``houses``."""
     if not isinstance(houses, HouseSet):
         houses = HouseSet.from_houses(houses)
     arrays: dict[str, np.ndarray] = {
@@ -49,7 +65,7 @@ def encode_shard(houses: HouseSet | Iterable[House], compress: bool = True) -> b
         "format_version": _str_array(FORMAT_VERSION),
         "segment_order": _str_array(houses.segment_order),
     }
-    for key, dtype in SHARD_KEYS.items():
+    for key, dtype in {**SHARD_KEYS, **LABEL_KEYS}.items():
         if dtype is not None:
             arrays[key] = np.ascontiguousarray(getattr(houses, key), dtype=dtype)
     return encode_npz(arrays, compress)
@@ -83,11 +99,18 @@ def read_shard_arrays(path: str | os.PathLike) -> dict[str, np.ndarray]:
 
 def shard_layout_problems(arrays: Mapping[str, np.ndarray]) -> list[str]:
     """Every way the arrays of a shard break the layout (keys, dtypes, shapes,
-    offsets, segment order); empty for a well-formed shard."""
+    offsets, segment order, the 1.1 labels); empty for a well-formed shard.
+
+    The labels of :data:`LABEL_KEYS` are required from format 1.1 on and
+    checked wherever present."""
     out = []
-    for key, dtype in SHARD_KEYS.items():
+    required = dict(SHARD_KEYS)
+    if "format_version" in arrays and _minor(arrays["format_version"]) >= 1:
+        required.update(LABEL_KEYS)
+    for key, dtype in {**SHARD_KEYS, **LABEL_KEYS}.items():
         if key not in arrays:
-            out.append(f"missing array {key!r}")
+            if key in required:
+                out.append(f"missing array {key!r}")
         elif dtype is not None and arrays[key].dtype != np.dtype(dtype):
             out.append(f"array {key!r} has dtype {arrays[key].dtype}, expected {np.dtype(dtype)}")
     if out:
@@ -105,6 +128,22 @@ def shard_layout_problems(arrays: Mapping[str, np.ndarray]) -> list[str]:
     for key in ("semantic", "component"):
         if arrays[key].shape != (arrays["lines"].shape[0],):
             out.append(f"array {key!r} has shape {arrays[key].shape}, expected ({arrays['lines'].shape[0]},)")
+    for key in LABEL_KEYS:
+        if key in arrays and arrays[key].shape != (n,):
+            out.append(f"array {key!r} has shape {arrays[key].shape}, expected ({n},)")
+    if "roof_style" in arrays and arrays["roof_style"].shape == (n,):
+        bad = (arrays["roof_style"] < -1) | (arrays["roof_style"] >= len(ROOF_STYLES))
+        if bad.any():
+            out.append(f"array 'roof_style' has {int(bad.sum())} codes outside -1..{len(ROOF_STYLES) - 1} "
+                       f"(first: house {int(np.argmax(bad))})")
+    for key, want in (("footprint_area", "> 0"), ("footprint_aspect", ">= 1")):
+        if key in arrays and arrays[key].shape == (n,):
+            a = arrays[key]
+            with np.errstate(invalid="ignore"):
+                good = np.isnan(a) | (np.isfinite(a) & ((a > 0) if key == "footprint_area" else (a >= 1)))
+            if not good.all():
+                out.append(f"array {key!r} has {int((~good).sum())} values neither NaN nor finite {want} "
+                           f"(first: house {int(np.argmin(good))})")
     return out
 
 
@@ -126,7 +165,7 @@ def read_shard(path: str | os.PathLike) -> HouseSet:
     problems = shard_layout_problems(arrays)
     if problems:
         raise FormatError(f"{path}: {problems[0]}")
-    fields = {k: arrays[k] for k, dtype in SHARD_KEYS.items() if dtype is not None}
+    fields = {k: arrays[k] for k, dtype in {**SHARD_KEYS, **LABEL_KEYS}.items() if dtype is not None and k in arrays}
     return HouseSet(**fields, segment_order=str(arrays["segment_order"]))
 
 

@@ -13,7 +13,7 @@ __all__ = ["__version__", "FORMAT_NAME", "FORMAT_VERSION", "check_version"]
 __version__ = "0.1.0"
 
 FORMAT_NAME = "housewire"
-FORMAT_VERSION = "1.0"
+FORMAT_VERSION = "1.1"
 
 
 def check_version(version: Any, where: str) -> None:

@@ -17,4 +17,4 @@ def test_concat_matches_from_houses():
     joined = HouseSet.concat([HouseSet.from_houses(hs[:2]), HouseSet.from_houses(hs[2:])])
     whole = HouseSet.from_houses(hs)
     for k, v in whole.arrays().items():
-        assert np.array_equal(v, joined.arrays()[k]), k
+        assert np.array_equal(v, joined.arrays()[k], equal_nan=v.dtype.kind == "f"), k
