@@ -35,6 +35,10 @@ __all__ = ["bench_cmd", "table_cmd"]
 @click.option("--device", type=click.Choice(["cpu", "cuda"]), default=None,
               help="cuda: CD by batched brute force and approxmatch in torch on the GPU (default cpu).")
 @click.option("--published", is_flag=True, help="Also print the paper's Table 1 rows, flagged where protocols differ.")
+@click.option("--conditions", is_flag=True,
+              help="How often each house satisfies its condition (rooms, roof, footprint): for samples the ones "
+                   "their manifest records, for a dataset or shard each house's own. Alone, only this is measured; "
+                   "with --metrics, both.")
 @click.option("--json", "json_out", type=click.Path(path_type=Path), default=None)
 @click.option("--markdown", "md_out", type=click.Path(path_type=Path), default=None)
 @click.option("--cache", type=click.Path(path_type=Path), default=None, help="Folder caching exact pair distances.")
@@ -44,8 +48,8 @@ __all__ = ["bench_cmd", "table_cmd"]
 @click.option("--novelty-show", type=click.IntRange(min=0), default=4, show_default=True,
               help="Samples drawn beside their 3 nearest training houses.")
 def bench_cmd(samples, reference, split, protocol, points, sampling, seed, normalize, emd_variant, approx_dtype,
-              reference_augment, metrics, workers, device, published, json_out, md_out, cache, novelty_train,
-              novelty_dir, novelty_show):
+              reference_augment, metrics, workers, device, published, conditions, json_out, md_out, cache,
+              novelty_train, novelty_dir, novelty_show):
     """Score generated houses: COV, MMD, 1-NN on CD and EMD (exact by default), 2L/3L-CVP, component KLD."""
     from housewire_bench.config import METRICS, resolve_config
     from housewire_bench.run import run_bench
@@ -54,6 +58,21 @@ def bench_cmd(samples, reference, split, protocol, points, sampling, seed, norma
 
     from .progress import show_progress
 
+    checked = None
+    if conditions:
+        from housewire_bench.conditions import condition_report
+
+        if metrics is None and md_out:
+            raise UsageError("--markdown writes the set metrics' table: with --conditions, name them with --metrics")
+        checked = condition_report(samples)
+        if metrics is None:
+            for line in checked.lines():
+                click.echo(line)
+            if json_out:
+                from housewire_bench.report import write_condition_json
+
+                write_condition_json(json_out, checked)
+            return
     wanted = None
     if metrics is not None:
         wanted = tuple(m.strip() for m in metrics.split(",") if m.strip())
@@ -66,6 +85,9 @@ def bench_cmd(samples, reference, split, protocol, points, sampling, seed, norma
                             progress=show_progress())
     report = run_bench(samples, reference, split, config, novelty_train, novelty_dir, novelty_show, render_houses,
                        published=published)
+    if checked is not None:
+        report.extra.update(checked.to_json())
+        report.notes.extend(checked.lines())
     report.print()
     if json_out:
         report.write_json(json_out)

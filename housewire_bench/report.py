@@ -8,7 +8,7 @@ from pathlib import Path
 
 from housewire_data.format.files import atomic_write_bytes
 
-__all__ = ["COLUMNS", "UNITS", "markdown_table", "print_table", "write_json", "write_markdown"]
+__all__ = ["COLUMNS", "UNITS", "markdown_table", "print_table", "write_json", "write_condition_json", "write_markdown"]
 
 #: (group, distance, key) in the order of the paper's Table 1.
 COLUMNS = [
@@ -88,6 +88,15 @@ def write_json(path: str | Path, metrics: dict, config: dict, invalid: list, inf
     if novelty is not None:
         doc["novelty"] = novelty
     doc.update(extra or {})
+    atomic_write_bytes(path, (json.dumps(doc, indent=1) + "\n").encode())
+
+
+def write_condition_json(path: str | Path, report) -> None:
+    """The report of ``hwire bench --conditions`` alone: ``conditions`` (the
+    accuracy, :class:`housewire_bench.conditions.ConditionReport`),
+    ``condition_checks`` (per house) and the ``config`` (what was checked)."""
+    doc = {**report.to_json(), "config": {"samples": report.path, "source": report.source,
+                                          "n_samples": len(report.checks)}}
     atomic_write_bytes(path, (json.dumps(doc, indent=1) + "\n").encode())
 
 

@@ -46,6 +46,9 @@ class BenchReport:
         Per distance, each shape's nearest decisions (:func:`.setmetrics.per_shape`).
     published : bool
         Print (and write) the paper's Table 1 rows under ours.
+    extra : dict
+        Further top-level JSON keys (``conditions`` and ``condition_checks``
+        of ``--conditions``).
     """
 
     metrics: dict
@@ -58,6 +61,7 @@ class BenchReport:
     conventions: dict = field(default_factory=dict)
     per_shape: dict = field(default_factory=dict)
     published: bool = False
+    extra: dict = field(default_factory=dict)
 
     def _rows(self) -> list[tuple[str, dict]]:
         """The paper's rows, named and flagged where this run's protocol differs."""
@@ -72,7 +76,7 @@ class BenchReport:
         print_table(self.metrics, title, self.notes, self._rows())
 
     def write_json(self, path: str | Path) -> None:
-        extra = {"conventions": self.conventions, "per_shape": self.per_shape}
+        extra = {"conventions": self.conventions, "per_shape": self.per_shape, **self.extra}
         if self.published:
             from .published import CITATION, TABLE1, protocol_differences
 
