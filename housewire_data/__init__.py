@@ -6,6 +6,8 @@ Sub-packages, one concept each (docs/architecture.md):
   between the packages (it imports nothing else of housewire_data);
 * :mod:`housewire_data.plans`: RPLAN plan files, the synthetic generator;
 * :mod:`housewire_data.build`: plans to houses, a folder of plans to a dataset;
+* :mod:`housewire_data.condition`: conditions on houses (room program, roof,
+  footprint), their language and their checks (imports only the format);
 * :mod:`housewire_data.views`: pictures, the viewer page, meshes, exports, summaries.
 """
 

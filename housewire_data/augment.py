@@ -3,7 +3,9 @@
 Rotations by 0/90/180/270 degrees about z, a mirror across the YOZ plane
 (x -> -x), per-axis scale in [0.9, 1.1], shift in [-0.1, 0.1], clamped to
 [-1, 1]. Semantics are kept and the stored order is re-applied afterwards (a
-rotation changes which room comes first and which vertex is smallest).
+rotation changes which room comes first and which vertex is smallest). A
+copy keeps its house's roof style; its footprint is measured again on its
+exterior walls (a scale changes the area and the aspect ratio).
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from housewire_data.condition.footprint import wireframe_footprint
 from housewire_data.format.dataset import Manifest
 from housewire_data.format.house import House, HouseSet
 from housewire_data.format.order import apply_order
@@ -50,8 +53,9 @@ def random_transform(rng: np.random.Generator, params: AugmentParams = AugmentPa
 def transform_house(house: House, matrix: np.ndarray, shift: np.ndarray, clamp: float = 1.0, order: str = "semantic") -> House:
     """Apply ``v @ matrix.T + shift``, clamp, and re-order."""
     v = np.clip(house.vertices @ np.asarray(matrix).T + shift, -clamp, clamp)
+    area, aspect = wireframe_footprint(v, house.lines, house.semantic) or (None, None)
     moved = House.make(v, house.lines, house.semantic, house.component, house.room_type, house.source,
-                       roof_style=house.roof_style)
+                       roof_style=house.roof_style, footprint_area=area, footprint_aspect=aspect)
     return apply_order(moved, order)
 
 

@@ -70,20 +70,26 @@ def test_every_import_names_a_module_of_the_project():
     assert unknown == []
 
 
-def test_the_model_reads_only_the_format_and_augmentation():
+def test_the_model_reads_only_the_format_conditions_and_augmentation():
     def ok(t):
-        return not t.startswith("housewire_data") or t.startswith(("housewire_data.format", "housewire_data.augment"))
+        return not t.startswith("housewire_data") or t.startswith(
+            ("housewire_data.format", "housewire_data.condition", "housewire_data.augment"))
 
     assert _violations("housewire_model", ok) == []
 
 
-def test_the_bench_reads_only_the_format():
+def test_the_bench_reads_only_the_format_and_conditions():
     assert _violations("housewire_bench", lambda t: not t.startswith("housewire_data") or t.startswith(
-        "housewire_data.format")) == []
+        ("housewire_data.format", "housewire_data.condition"))) == []
 
 
 def test_the_format_imports_nothing_above_it():
     assert _violations("housewire_data.format", lambda t: t.startswith("housewire_data.format")) == []
+
+
+def test_conditions_import_only_the_format():
+    assert _violations("housewire_data.condition", lambda t: t.startswith(
+        ("housewire_data.format", "housewire_data.condition"))) == []
 
 
 @pytest.mark.parametrize("library", LIBRARIES)

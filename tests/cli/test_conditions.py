@@ -123,3 +123,16 @@ def test_bench_conditions_errors_are_one_line(mixed, tmp_path):
         assert r.exit_code == 1, r.output
         lines = r.output.strip().splitlines()
         assert len(lines) == 1 and needle in lines[0] and "Traceback" not in r.output, r.output
+
+
+def test_validate_checks_the_recorded_conditions(mixed, tmp_path):
+    houses = list(read_dataset(mixed, "test"))[:2]
+    samples = write_samples(tmp_path / "s", houses, [house_condition(h) for h in houses])
+    r = CliRunner().invoke(main, ["validate", str(samples)])
+    assert r.exit_code == 0, r.output
+    doc = json.loads((samples / "manifest.json").read_text())
+    doc["conditions"][1] = {"rooms": {"garage": 1}, "roof": None, "footprint": None}
+    (samples / "manifest.json").write_text(json.dumps(doc))
+    r = CliRunner().invoke(main, ["validate", str(samples)])
+    assert r.exit_code == 1
+    assert f"{samples / 'manifest.json'}: conditions[1]: unknown room class 'garage'" in r.output, r.output

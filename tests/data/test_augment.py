@@ -1,6 +1,7 @@
 """Augmentation: exact quarter turns and mirrors, semantics kept, seeded."""
 
 import numpy as np
+import pytest
 
 from housewire_data.augment import augment_house, random_transform, transform_house
 from housewire_data.format.order import semantic_order
@@ -47,3 +48,14 @@ def test_transform_ranges_and_seed():
     a = random_transform(np.random.default_rng(3))
     b = random_transform(np.random.default_rng(3))
     assert np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1])
+
+
+def test_a_copy_keeps_its_roof_style_and_measures_its_footprint_again(rect_house):
+    from housewire_data.condition import classify_roof, house_condition
+
+    out = transform_house(rect_house, np.diag([1.1, 0.9, 1.0]), np.zeros(3))
+    assert out.roof_style == rect_house.roof_style == "hip" and classify_roof(out) == "hip"
+    assert out.footprint_area == pytest.approx(0.99 * rect_house.footprint_area, rel=1e-9)
+    long_, short = sorted([1.1, 0.9], reverse=True)
+    assert out.footprint_aspect == pytest.approx(rect_house.footprint_aspect * long_ / short, rel=1e-9)
+    assert house_condition(out).roof == "hip"
