@@ -1,5 +1,6 @@
-"""Summaries of houses: counts per split, segments and components per house
-and room types, as a dict and as text (what ``hwire info`` shows)."""
+"""Summaries of houses: counts per split, segments and components per house,
+room types, and (format 1.1) roof styles and footprint buckets, as a dict and
+as text (what ``hwire info`` shows)."""
 
 from __future__ import annotations
 
@@ -9,8 +10,9 @@ from typing import Mapping
 
 import numpy as np
 
+from housewire_data.condition.vocabulary import FOOTPRINT_BUCKETS, footprint_bucket
 from housewire_data.format.dataset import read_manifest
-from housewire_data.format.house import HouseSet
+from housewire_data.format.house import ROOF_STYLES, HouseSet
 from housewire_data.format.open import input_kind, open_houses
 from housewire_data.plans.codes import ROOM_TYPE_NAMES
 
@@ -24,7 +26,9 @@ def summarize(splits: Mapping[str, HouseSet]) -> dict:
     -------
     dict
         ``houses`` per split; ``segments`` and ``components`` as
-        ``{"min", "median", "max", "values"}``; ``room_types`` as counts by name.
+        ``{"min", "median", "max", "values"}``; ``room_types`` as counts by name;
+        ``roof_styles`` and ``footprints`` (buckets) as counts by name, of the
+        houses that store them (empty for format 1.0 houses).
     """
     all_sets = [s for s in splits.values() if len(s)]
     segs = np.concatenate([np.diff(s.line_offsets) for s in all_sets]) if all_sets else np.zeros(0, int)
@@ -45,11 +49,19 @@ def summarize(splits: Mapping[str, HouseSet]) -> dict:
     room_types = {ROOM_TYPE_NAMES.get(t, f"type {t}"): n for t, n in sorted(types.items())}
     if unknown_rooms > 0:
         room_types["unknown"] = unknown_rooms
+    roofs: Counter = Counter()
+    footprints: Counter = Counter()
+    for s in all_sets:
+        roofs.update(ROOF_STYLES[int(r)] for r in s.roof_style if r >= 0)
+        known = ~(np.isnan(s.footprint_area) | np.isnan(s.footprint_aspect))
+        footprints.update(footprint_bucket(a, r) for a, r in zip(s.footprint_area[known], s.footprint_aspect[known]))
     return {
         "houses": {k: len(v) for k, v in splits.items()},
         "segments": stats(segs),
         "components": stats(comps),
         "room_types": room_types,
+        "roof_styles": {k: roofs[k] for k in ROOF_STYLES if roofs[k]},
+        "footprints": {k: footprints[k] for k in FOOTPRINT_BUCKETS if footprints[k]},
     }
 
 
@@ -79,6 +91,9 @@ def format_summary(summary: dict) -> str:
     if summary["room_types"]:
         lines.append("room types:")
         lines += [f"  {name:<14} {n:>8}" for name, n in summary["room_types"].items()]
+    for key, title in (("roof_styles", "roof styles"), ("footprints", "footprints")):
+        if summary.get(key):
+            lines.append(f"{title}: " + ", ".join(f"{k} {n}" for k, n in summary[key].items()))
     return "\n".join(lines)
 
 

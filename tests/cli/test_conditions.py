@@ -136,3 +136,18 @@ def test_validate_checks_the_recorded_conditions(mixed, tmp_path):
     r = CliRunner().invoke(main, ["validate", str(samples)])
     assert r.exit_code == 1
     assert f"{samples / 'manifest.json'}: conditions[1]: unknown room class 'garage'" in r.output, r.output
+
+
+def test_info_counts_roof_styles_and_footprints(mixed):
+    from collections import Counter
+
+    from housewire_data.condition import footprint_bucket
+
+    houses = read_dataset(mixed)
+    roofs = Counter(h.roof_style for h in houses)
+    feet = Counter(footprint_bucket(h.footprint_area, h.footprint_aspect) for h in houses)
+    r = CliRunner().invoke(main, ["info", str(mixed)])
+    assert r.exit_code == 0, r.output
+    assert f"roof styles: hip {roofs['hip']}, gable {roofs['gable']}, mansard {roofs['mansard']}" in r.output
+    assert f"footprints: small {feet['small']}, medium {feet['medium']}, large {feet['large']}" in r.output
+    assert sum(roofs.values()) == sum(feet.values()) == 150
