@@ -4,6 +4,7 @@ bucket; its JSON form and its error."""
 from __future__ import annotations
 
 from collections.abc import Mapping
+import numbers
 from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Any
@@ -50,7 +51,7 @@ class Condition:
         for name, n in rooms.items():
             if name not in ROOM_CLASSES:
                 raise ConditionError(f"unknown room class {name!r} (known: {', '.join(ROOM_CLASSES)})")
-            if isinstance(n, bool) or not isinstance(n, int) or n < 0:
+            if isinstance(n, bool) or not isinstance(n, numbers.Integral) or n < 0:
                 raise ConditionError(f"room count for {name!r} must be an integer >= 0, got {n!r}")
         if self.roof is not None and self.roof not in ROOF_STYLES:
             raise ConditionError(f"unknown roof style {self.roof!r} (known: {', '.join(ROOF_STYLES)})")

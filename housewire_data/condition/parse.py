@@ -42,7 +42,7 @@ def vocabulary() -> str:
 
 
 def _words(text: str) -> list[str]:
-    text = text.lower()
+    text = text.lower().replace("\u2019", "'")  # a typographic apostrophe: children’s room
     for keep in _KEEP_HYPHEN:
         text = text.replace(keep, keep.replace("-", "\0"))
     text = text.replace("-", " ").replace("\0", "-")

@@ -40,6 +40,8 @@ def test_to_dict_from_dict_round_trip_and_order():
     assert list(d["rooms"]) == ["kitchen", "bathroom", "bedroom"]
     assert Condition.from_dict(d) == c and hash(Condition.from_dict(d)) == hash(c)
     assert Condition.from_dict({}) == Condition() and Condition().is_free
+    numpy_count = Condition({"bedroom": np.int64(2)})
+    assert numpy_count.to_dict()["rooms"] == {"bedroom": 2} and type(numpy_count.rooms["bedroom"]) is int
     assert Condition.from_dict({"roof": "hip"}).to_dict() == {"rooms": {}, "roof": "hip", "footprint": None}
     with pytest.raises(TypeError):
         c.rooms["bedroom"] = 4  # read-only

@@ -24,6 +24,8 @@ PHRASINGS = [
     ("a living room, a dining room and a study", {"living room": 1, "dining room": 1, "study room": 1}, None, None),
     ("a master bedroom, a second bedroom and two children's rooms",
      {"master room": 1, "second room": 1, "child room": 2}, None, None),
+    ("a master bedroom and two children\u2019s rooms", {"master room": 1, "child room": 2}, None, None),
+    ("a 3-bedroom house", {"bedroom": 3}, None, None),
     ("a master room, a guest room, a child room", {"master room": 1, "guest room": 1, "child room": 1}, None, None),
     ("2 studies and a storeroom", {"study room": 2, "storage": 1}, None, None),
     ("twelve bedrooms", {"bedroom": 12}, None, None),
