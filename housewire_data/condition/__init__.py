@@ -18,7 +18,7 @@ from housewire_data.format.house import ROOF_STYLES
 
 from .check import check_condition, condition_accuracy, house_condition, room_counts
 from .condition import Condition, ConditionError
-from .parse import parse_condition
+from .parse import condition_text, parse_condition
 from .roof import ROOF_UNKNOWN, classify_roof
 from .vocabulary import (
     FOOTPRINT_BUCKETS,
@@ -38,6 +38,7 @@ __all__ = [
     "check_condition",
     "classify_roof",
     "condition_accuracy",
+    "condition_text",
     "footprint_bucket",
     "house_condition",
     "parse_condition",

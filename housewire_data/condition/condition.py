@@ -3,8 +3,8 @@ bucket; its JSON form and its error."""
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 import numbers
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Any

@@ -19,11 +19,12 @@ from .vocabulary import (
     FOOTPRINT_WORDS,
     NUMBER_WORDS,
     ROOF_WORDS,
+    ROOM_CLASSES,
     ROOM_SINGULARS,
     ROOM_WORDS,
 )
 
-__all__ = ["MAX_COUNT", "parse_condition", "vocabulary"]
+__all__ = ["MAX_COUNT", "condition_text", "parse_condition", "vocabulary"]
 
 #: The largest count the language accepts, in digits or words.
 MAX_COUNT = 12
@@ -146,3 +147,35 @@ def parse_condition(text: str) -> Condition:
     if count is not None and count_word not in _SOFT:
         raise ConditionError(f"count {count_word!r} at the end of {text!r} counts nothing")
     return Condition(rooms=rooms, roof=roof, footprint=footprint)
+
+
+_PLURALS = {"balcony": "balconies", "storage": "storage rooms"}
+_COUNT_NAMES = ("no", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten", "eleven", "twelve")
+
+
+def condition_text(condition: Condition) -> str:
+    """A condition in the language, canonical: what :func:`parse_condition`
+    reads back to the same condition (for captions and logs).
+
+    Examples
+    --------
+    >>> condition_text(parse_condition("3 bedrooms, 2 baths, gable"))
+    'a house with two bathrooms, three bedrooms and a gable roof'
+    """
+    parts = []
+    for name in ROOM_CLASSES:
+        if name not in condition.rooms:
+            continue
+        n = condition.rooms[name]
+        if n > MAX_COUNT:
+            raise ConditionError(f"count {n} for {name!r} is above {MAX_COUNT}: the language cannot say it")
+        noun = name if n == 1 else _PLURALS.get(name, name + "s")
+        count = ("an" if name[0] in "aeiou" else "a") if n == 1 else _COUNT_NAMES[n]
+        parts.append(f"{count} {noun}")
+    if condition.roof is not None:
+        parts.append(f"a {condition.roof} roof")
+    size = f"a {condition.footprint} house" if condition.footprint is not None else "a house"
+    if not parts:
+        return size
+    body = parts[0] if len(parts) == 1 else ", ".join(parts[:-1]) + " and " + parts[-1]
+    return f"{size} with {body}"

@@ -1,8 +1,18 @@
 """The condition language: a table of phrasings, and its errors."""
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from housewire_data.condition import Condition, ConditionError, parse_condition
+from housewire_data.condition import (
+    FOOTPRINT_BUCKETS,
+    ROOF_STYLES,
+    ROOM_CLASSES,
+    Condition,
+    ConditionError,
+    parse_condition,
+)
+from housewire_data.condition.parse import MAX_COUNT, condition_text
 from housewire_data.format.errors import HousewireError
 
 PHRASINGS = [
@@ -99,3 +109,24 @@ def test_parsing_is_deterministic_and_round_trips():
     assert all(parse_condition(text) == first for _ in range(3))
     assert Condition.from_dict(first.to_dict()) == first
     assert list(first.to_dict()["rooms"]) == ["kitchen", "bathroom", "bedroom"]  # ROOM_CLASSES order
+
+
+ROOMS = st.dictionaries(st.sampled_from(ROOM_CLASSES), st.integers(0, MAX_COUNT), max_size=len(ROOM_CLASSES))
+CONDITIONS = st.builds(Condition, rooms=ROOMS, roof=st.none() | st.sampled_from(ROOF_STYLES),
+                       footprint=st.none() | st.sampled_from(FOOTPRINT_BUCKETS))
+
+
+@settings(max_examples=200, deadline=None)
+@given(CONDITIONS)
+def test_condition_text_parses_back_to_the_same_condition(c):
+    assert parse_condition(condition_text(c)) == c
+
+
+def test_condition_text_reads_well():
+    assert condition_text(parse_condition("3 bedrooms, 2 baths, gable")) == (
+        "a house with two bathrooms, three bedrooms and a gable roof")
+    assert condition_text(Condition({"entrance": 1, "balcony": 2, "storage": 0}, footprint="small")) == (
+        "a small house with two balconies, an entrance and no storage rooms")
+    assert condition_text(Condition()) == "a house"
+    with pytest.raises(ConditionError, match="above 12"):
+        condition_text(Condition({"bedroom": 13}))

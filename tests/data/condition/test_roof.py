@@ -79,3 +79,13 @@ def test_recorded_area_is_the_exterior_outline_area(rect_house):
     floor = floor[rect_house.vertices[floor, 2] == rect_house.vertices[floor, 2].min()]
     xy = rect_house.vertices[floor, :2] * 128
     assert rect_house.footprint_area == pytest.approx(Polygon(xy).convex_hull.area)  # a rectangle
+
+
+def test_classifier_is_unchanged_by_quarter_turns_and_mirrors(built):
+    turn = np.array([[0.0, -1, 0], [1, 0, 0], [0, 0, 1]])
+    mirror = np.diag([-1.0, 1, 1])
+    for style in ROOF_STYLES:
+        for h in built[style][:15]:
+            roof = h.lines[h.semantic == SEMANTIC_ROOF]
+            for m in (turn, mirror, turn @ mirror):
+                assert roof_style_of(h.vertices @ m.T, roof) == style
