@@ -1,5 +1,6 @@
 """The resumable pool: a folder of plans to a dataset, split, resumed, same bytes."""
 
+import os
 import subprocess
 import sys
 import time
@@ -79,7 +80,8 @@ def test_resume_after_kill_gives_identical_bytes(plans_dir, built, tmp_path):
     done = len(list((target / ".partial").glob("chunk-*.json")))
     assert 3 <= done < 15, "the run should have been killed part-way"
     assert not (target / "manifest.json").exists()
-    r = subprocess.run(cmd, capture_output=True, text=True)
+    # a pipe gets no progress bar unless asked for (cli/progress.py)
+    r = subprocess.run(cmd, capture_output=True, text=True, env={**os.environ, "HWIRE_PROGRESS": "1"})
     assert r.returncode == 0, r.stderr
     assert f"{done * 10}/150" in r.stderr  # the progress bar started from the finished chunks
     for p in out.iterdir():
