@@ -106,7 +106,7 @@ def condition_report(path: str | Path, split: str | None = None) -> ConditionRep
                              "sample with hwire sample --condition or --condition-file")
         houses = open_houses(path, SAMPLES_SPLIT)
         try:
-            conditions = [Condition.from_dict(c) for c in manifest.conditions]
+            conditions = [Condition.from_dict(c or {}) for c in manifest.conditions]  # None: drawn free
         except ConditionError as e:
             raise ConditionError(f"{path / 'manifest.json'}: {e}") from None
         names = [str(path / f) for f in manifest.files]

@@ -30,7 +30,7 @@ def condition_problems(folder: str | Path) -> list[Problem]:
     out = []
     for i, c in enumerate(conditions):
         try:
-            Condition.from_dict(c)
+            Condition.from_dict(c or {})  # None: a house drawn without a condition
         except ConditionError as e:
             out.append(Problem(str(path), f"conditions[{i}]: {e}"))
     return out

@@ -44,8 +44,9 @@ class SamplesManifest:
     that sampled them (``3dwire``, ``meshgpt``, ``polygen``; a manifest
     without the key is ``3dwire``'s). ``conditions[i]`` (format 1.1) is the
     condition house ``i`` was sampled under, as
-    ``housewire_data.condition.Condition.to_dict()``; ``None`` (the key
-    absent) for unconditional samples. Keys this reader does not know are
+    ``housewire_data.condition.Condition.to_dict()`` (an entry ``None``: that
+    house was drawn without one); ``None`` (the key absent) for unconditional
+    samples. Keys this reader does not know are
     kept in ``extra`` and written back.
     """
 
@@ -66,7 +67,7 @@ class SamplesManifest:
     v1: str = "v1"
     format_version: str = FORMAT_VERSION
     model: str = "3dwire"
-    conditions: list[dict[str, Any]] | None = None
+    conditions: list[dict[str, Any] | None] | None = None
     extra: dict[str, Any] = field(default_factory=dict)
 
     @property
@@ -78,7 +79,7 @@ class SamplesManifest:
         d.update(format=SAMPLES_FORMAT, written=self.written)
         out = {k: d[k] for k in _KEYS}
         if self.conditions is not None:
-            out["conditions"] = [dict(c) for c in self.conditions]
+            out["conditions"] = [None if c is None else dict(c) for c in self.conditions]
         return {**out, **self.extra}
 
     @classmethod
@@ -97,7 +98,8 @@ class SamplesManifest:
                 prefix=None if d.get("prefix") is None else str(d["prefix"]),
                 keep=None if d.get("keep") is None else str(d["keep"]), v1=str(d.get("v1", "v1")),
                 format_version=str(d["format_version"]), model=str(d.get("model", "3dwire")),
-                conditions=None if d.get("conditions") is None else [dict(c) for c in d["conditions"]],
+                conditions=None if d.get("conditions") is None else [None if c is None else dict(c)
+                                                                     for c in d["conditions"]],
                 extra={k: v for k, v in d.items() if k not in _KEYS and k != "conditions"},
             )
         except (KeyError, TypeError, ValueError) as e:

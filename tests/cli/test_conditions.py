@@ -44,7 +44,7 @@ def write_samples(folder, houses, conditions):
     write_samples_manifest(folder, SamplesManifest(
         checkpoint="none.pt", step=0, config={}, dataset=None, split="train", seed=0, temperature=1.0, top_k=None,
         batch=len(houses), requested=len(houses), files=files,
-        conditions=None if conditions is None else [c.to_dict() for c in conditions]))
+        conditions=None if conditions is None else [c and c.to_dict() for c in conditions]))
     return folder
 
 
@@ -92,15 +92,17 @@ def test_bench_conditions_on_samples_reads_the_manifest(mixed, tmp_path):
     c1 = conds[1]
     conds[1] = Condition({**c1.rooms, "bedroom": c1.rooms["bedroom"] + 1}, c1.roof, c1.footprint)  # a room misses
     conds[2] = Condition({"kitchen": dict(conds[2].rooms)["kitchen"]})  # rooms only: roof and footprint free
-    samples = write_samples(tmp_path / "samples", houses, conds)
+    samples = write_samples(tmp_path / "samples", houses + houses[:1], conds + [None])
     out = tmp_path / "c.json"
     r = CliRunner().invoke(main, ["bench", str(samples), "--conditions", "--json", str(out)])
     assert r.exit_code == 0, r.output
     doc = json.loads(out.read_text())
-    assert doc["conditions"] == {"rooms": 87.5, "roof": 100 * 6 / 7, "footprint": 100.0, "all": 75.0}
+    # the ninth house was drawn without a condition: it counts in "all" only
+    assert doc["conditions"] == {"rooms": 87.5, "roof": 100 * 6 / 7, "footprint": 100.0, "all": 100 * 7 / 9}
     checks = doc["condition_checks"]["houses"]
     assert doc["condition_checks"]["source"] == "manifest"
-    assert [c["name"] for c in checks] == [str(samples / f"{i:05d}.npz") for i in range(8)]
+    assert [c["name"] for c in checks] == [str(samples / f"{i:05d}.npz") for i in range(9)]
+    assert checks[8]["condition"] == Condition().to_dict() and checks[8]["all"] is True
     assert checks[0]["roof"] is False and checks[0]["measured"]["roof"] == own.roof
     assert checks[1]["rooms"] is False and checks[1]["measured"]["rooms"]["bedroom"] == c1.rooms["bedroom"]
     assert checks[2] == {"name": checks[2]["name"], "condition": conds[2].to_dict(), "rooms": True, "roof": None,

@@ -145,6 +145,8 @@ def test_samples_manifest_conditions_round_trip():
     assert d["conditions"] == conds
     back = SamplesManifest.from_dict(d)
     assert back == m and back.extra == {}
+    with_free = manifest(conditions=[conds[0], None])
+    assert SamplesManifest.from_dict(json.loads(json.dumps(with_free.to_dict()))).conditions == [conds[0], None]
     plain = manifest()
     assert "conditions" not in plain.to_dict() and SamplesManifest.from_dict(plain.to_dict()).conditions is None
 
