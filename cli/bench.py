@@ -32,6 +32,11 @@ __all__ = ["bench_cmd", "table_cmd"]
                    "8 per reference, or all 8 (default none).")
 @click.option("--metrics", default=None, help="Comma-separated subset of cd,emd,cvp,kld (default all).")
 @click.option("--workers", type=click.IntRange(min=1), default=None, help="Processes (default: all cores).")
+@click.option("--scheduler", default=None, metavar="tcp://HOST:PORT|local",
+              help="Compute the exact distances on a Dask cluster: a running scheduler's address, or local "
+                   "(a LocalCluster of --workers processes); same results as the default process pool.")
+@click.option("--connect-timeout", type=click.FloatRange(min=0, min_open=True), default=30.0, show_default=True,
+              help="Seconds to wait for --scheduler.")
 @click.option("--device", type=click.Choice(["cpu", "cuda"]), default=None,
               help="cuda: CD by batched brute force and approxmatch in torch on the GPU (default cpu).")
 @click.option("--published", is_flag=True, help="Also print the paper's Table 1 rows, flagged where protocols differ.")
@@ -44,8 +49,8 @@ __all__ = ["bench_cmd", "table_cmd"]
 @click.option("--novelty-show", type=click.IntRange(min=0), default=4, show_default=True,
               help="Samples drawn beside their 3 nearest training houses.")
 def bench_cmd(samples, reference, split, protocol, points, sampling, seed, normalize, emd_variant, approx_dtype,
-              reference_augment, metrics, workers, device, published, json_out, md_out, cache, novelty_train,
-              novelty_dir, novelty_show):
+              reference_augment, metrics, workers, scheduler, connect_timeout, device, published, json_out, md_out,
+              cache, novelty_train, novelty_dir, novelty_show):
     """Score generated houses: COV, MMD, 1-NN on CD and EMD (exact by default), 2L/3L-CVP, component KLD."""
     from housewire_bench.config import METRICS, resolve_config
     from housewire_bench.run import run_bench
@@ -63,6 +68,7 @@ def bench_cmd(samples, reference, split, protocol, points, sampling, seed, norma
     config = resolve_config(protocol, points=points, sampling=sampling, seed=seed, normalize=normalize,
                             emd_variant=emd_variant, approx_dtype=approx_dtype, reference_augment=reference_augment,
                             metrics=wanted, workers=workers, device=device, cache=str(cache) if cache else None,
+                            scheduler=scheduler, connect_timeout=connect_timeout,
                             progress=show_progress())
     report = run_bench(samples, reference, split, config, novelty_train, novelty_dir, novelty_show, render_houses,
                        published=published)

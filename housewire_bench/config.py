@@ -59,6 +59,8 @@ class BenchConfig:
     approx_check: int = 16  # pairs on which approxmatch is compared with exact w2sq (0: none)
     reference_augment: str = "none"  # none | one | all (REFERENCE_AUGMENT)
     protocol: str = "default"  # the protocol the settings started from (PROTOCOLS)
+    scheduler: str | None = None  # a Dask scheduler (tcp://HOST:PORT, or local); None: the process pool
+    connect_timeout: float = 30.0  # seconds to wait for the scheduler
 
     def to_dict(self) -> dict:
         """The settings, and the exact variant of each distance, as JSON values."""

@@ -4,6 +4,7 @@ neighbours, COV / MMD / 1-NN, connectivity)."""
 
 from __future__ import annotations
 
+from contextlib import ExitStack
 from typing import Sequence
 
 import numpy as np
@@ -24,7 +25,7 @@ __all__ = ["METRICS", "BenchConfig", "point_clouds", "evaluate"]
 
 
 def _set_metrics(metric: str, clouds: Sequence[np.ndarray], n_ref: int, n_gen: int, config: BenchConfig,
-                 progress: Progress | None = None) -> tuple[dict[str, float], dict, Neighbours]:
+                 progress: Progress | None = None, client=None) -> tuple[dict[str, float], dict, Neighbours]:
     """COV, MMD and 1-NN on one exact distance.
 
     Parameters
@@ -36,6 +37,8 @@ def _set_metrics(metric: str, clouds: Sequence[np.ndarray], n_ref: int, n_gen: i
         References first (``n_ref``), then samples (``n_gen``).
     config : BenchConfig
     progress : Progress, optional
+    client : distributed.Client, optional
+        A Dask cluster computing the bounds and exact pairs (else the process pool).
 
     Returns
     -------
@@ -50,7 +53,7 @@ def _set_metrics(metric: str, clouds: Sequence[np.ndarray], n_ref: int, n_gen: i
     """
     distance = distance_for(metric, config.emd_variant)  # the record, chosen once: nothing below depends on the name
     refinements = distance.refinements(clouds) if config.prune else {}
-    with ExactDistances(distance, clouds, config, list(refinements.values())) as exact:
+    with ExactDistances(distance, clouds, config, list(refinements.values()), client) as exact:
         if config.prune:
             bound = distance.lower_bound(clouds, exact.tree)
             nb, _ = pruned_neighbours(n_ref, n_gen, bound.row, exact, progress=progress,
@@ -119,6 +122,8 @@ def evaluate(samples: Sequence[tuple[np.ndarray, np.ndarray]], reference: Sequen
     ----------
     samples, reference : sequence of (vertices (V, 3), lines (L, 2))
     config : BenchConfig
+        With ``scheduler``, the exact distances and bounds run on that Dask
+        cluster (connected once for the run), with the same results.
     progress : Progress, optional
         Told how the exact distances advance (see :mod:`.progress`); by default
         progress bars where ``config.progress`` is true, else nothing.
@@ -147,14 +152,27 @@ def evaluate(samples: Sequence[tuple[np.ndarray, np.ndarray]], reference: Sequen
         scored, _ = augment_references(reference, config.reference_augment, config.seed)
         n_scored = len(scored)
         clouds = point_clouds(list(scored) + list(samples), config)
-        for metric in wanted:
-            if metric == "emd" and config.emd_variant == "approxmatch":
-                m, info[metric], nb = _approx_set_metrics(clouds, n_scored, n_gen, config, progress)
-            else:
-                m, info[metric], nb = _set_metrics(metric, clouds, n_scored, n_gen, config, progress)
-            info[metric]["ties"] = nb.ties
-            info[metric]["per_shape"] = per_shape(nb)
-            metrics.update(m)
+        with ExitStack() as stack:
+            client = None
+            for metric in wanted:
+                if metric == "emd" and config.emd_variant == "approxmatch":
+                    m, info[metric], nb = _approx_set_metrics(clouds, n_scored, n_gen, config, progress)
+                else:
+                    if config.scheduler is not None and client is None:  # one connection for the run
+                        from housewire_data.format.cluster import dask_client
+
+                        from .cluster import warm_up_workers
+
+                        client = stack.enter_context(dask_client(config.scheduler, config.workers,
+                                                                 config.connect_timeout))
+                        warming = warm_up_workers(client, [distance_for(m, config.emd_variant) for m in wanted
+                                                 if m != "emd" or config.emd_variant != "approxmatch"])
+                    m, info[metric], nb = _set_metrics(metric, clouds, n_scored, n_gen, config, progress, client)
+                info[metric]["ties"] = nb.ties
+                info[metric]["per_shape"] = per_shape(nb)
+                metrics.update(m)
+            if client is not None:
+                del warming
     if "cvp" in config.metrics:
         metrics["2L-CVP"], metrics["3L-CVP"] = cvp(samples)
     if "kld" in config.metrics:

@@ -14,6 +14,7 @@ from .prune.batch import Batch
 from .workers import PairState, StatePool, Task
 
 if TYPE_CHECKING:
+    from .cluster import DaskStatePool
     from .config import BenchConfig
     from .distances import Distance
     from .prune.emd_dual import DualEMDBound
@@ -39,13 +40,16 @@ class ExactDistances(Batch):
         ``workers``, ``device`` and ``cache`` are used.
     refinements : sequence of DualEMDBound, optional
         The refinement bounds, coarse to fine.
+    client : distributed.Client, optional
+        A Dask cluster to compute on instead of the process pool
+        (:class:`.cluster.DaskStatePool`; ``workers`` is then its thread count).
 
     Attributes
     ----------
     levels : int
         ``len(refinements)``.
     workers : int
-        Processes computing values.
+        Processes (or a cluster's worker threads) computing values.
     computed : int
         Exact values computed (not from the cache) so far.
     bounded : list of int
@@ -56,21 +60,28 @@ class ExactDistances(Batch):
     WARM_KEPT = 8192
 
     def __init__(self, distance: Distance, clouds: Sequence[np.ndarray], config: BenchConfig,
-                 refinements: Sequence[DualEMDBound] = ()):
+                 refinements: Sequence[DualEMDBound] = (), client=None):
         self.state = PairState(distance, clouds, refinements)
         self.levels = len(self.state.refinements)
         self.hashes = [cloud_hash(c) for c in clouds]
         self.cache = PairCache(config.cache, distance.name)
-        self.workers = config.workers or os.cpu_count() or 1
+        self.client = client
+        self.workers = (config.workers or os.cpu_count() or 1) if client is None else \
+            max(1, sum(client.nthreads().values()))
         self.device = config.device
         self.on_device = distance.on_device if config.device != "cpu" else None
-        self.pool: StatePool | None = None
+        self.pool: StatePool | DaskStatePool | None = None
         self.computed = 0
         self.bounded = [0] * self.levels
         self._warm: dict = {}  # pair -> the finest certificate's potentials, oldest first
 
     def __enter__(self) -> ExactDistances:
-        if self.workers > 1 and self.on_device is None:
+        if self.on_device is None and self.client is not None:
+            from .cluster import DaskStatePool
+
+            self.state.distance.warm_up()
+            self.pool = DaskStatePool(self.state, self.client)
+        elif self.workers > 1 and self.on_device is None:
             self.state.distance.warm_up()
             self.pool = StatePool(self.state, self.workers)
         return self

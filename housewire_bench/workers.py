@@ -44,6 +44,10 @@ class PairState:
         self.refinements = list(refinements)
         self._trees: dict[int, cKDTree] = {}
 
+    def __getstate__(self) -> dict:
+        # sent to a cluster's workers without its k-d trees: each builds the ones it needs
+        return {**self.__dict__, "_trees": {}}
+
     def tree(self, i: int) -> cKDTree:
         """The k-d tree of cloud ``i`` (built once per process, when first needed)."""
         t = self._trees.get(i)

@@ -17,6 +17,7 @@ __all__ = [
     "GeometryError",
     "ReadError",
     "UsageError",
+    "ClusterError",
 ]
 
 
@@ -47,3 +48,7 @@ class ReadError(HousewireError, OSError):
 class UsageError(HousewireError, ValueError):
     """Options or settings that cannot work together (a bad config key, a
     checkpoint of the wrong kind)."""
+
+
+class ClusterError(HousewireError, ConnectionError):
+    """A Dask scheduler that cannot be reached (or a cluster that cannot start)."""
