@@ -1,0 +1,175 @@
+"""``hwire bench --scheduler``: the same metrics on a Dask cluster as in the process pool.
+
+The clusters here are real: a ``LocalCluster``, or ``dask scheduler`` and
+``dask worker`` processes started on 127.0.0.1 (free ports) and stopped by
+the test; one test kills a worker with SIGKILL while it holds tasks.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import time
+from contextlib import contextmanager
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from housewire_bench.evaluate import BenchConfig, evaluate
+from housewire_bench.inputs import load_wireframes
+from hwire.main import main
+
+ROOT = Path(__file__).resolve().parents[2]
+DASK = Path(sys.executable).parent / "dask"
+BENCH = ["--points", "192", "--metrics", "cd,emd", "--seed", "3"]
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _env() -> dict:
+    return {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]),
+            "OMP_NUM_THREADS": "1", "DASK_DISTRIBUTED__WORKER__DAEMON": "False"}
+
+
+@contextmanager
+def dask_processes(n_workers: int):
+    """``dask scheduler`` and ``n_workers`` single-threaded ``dask worker`` processes (no nanny,
+    so that a worker's pid is the process that computes), named ``w0``, ``w1``, ...
+
+    Yields ``(address, {name: Popen})`` once every worker has registered.
+    """
+    from distributed import Client
+
+    port = _free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    procs = [subprocess.Popen([str(DASK), "scheduler", "--host", "127.0.0.1", "--port", str(port),
+                               "--no-dashboard"], env=_env(), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    workers = {}
+    try:
+        for k in range(n_workers):
+            workers[f"w{k}"] = subprocess.Popen(
+                [str(DASK), "worker", address, "--nthreads", "1", "--no-nanny", "--no-dashboard", "--host",
+                 "127.0.0.1", "--name", f"w{k}"], env=_env(), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        procs += workers.values()
+        with Client(address, timeout=60) as c:
+            c.wait_for_workers(n_workers, timeout=60)
+        yield address, workers
+    finally:
+        for p in reversed(procs):
+            if p.poll() is None:
+                p.terminate()
+        for p in procs:
+            try:
+                p.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait()
+
+
+def _bench_json(tmp_path: Path, dataset: Path, name: str, *extra: str) -> dict:
+    out = tmp_path / f"{name}.json"
+    r = CliRunner().invoke(main, ["bench", str(dataset), "--reference", str(dataset), "--split", "test", *BENCH,
+                                  "--json", str(out), *extra], catch_exceptions=False)
+    assert r.exit_code == 0, r.output
+    return json.loads(out.read_text())
+
+
+@pytest.fixture(scope="module")
+def pool_report(tiny_dataset, tmp_path_factory) -> dict:
+    return _bench_json(tmp_path_factory.mktemp("pool"), tiny_dataset, "pool", "--workers", "2")
+
+
+def test_local_cluster_gives_the_pools_metrics(tiny_dataset, tmp_path, pool_report):
+    got = _bench_json(tmp_path, tiny_dataset, "local", "--scheduler", "local", "--workers", "2")
+    assert got["metrics"] == pool_report["metrics"]  # bit for bit: JSON floats written by repr
+    assert got["per_shape"] == pool_report["per_shape"]
+    assert got["config"]["scheduler"] == "local"
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    """A scheduler and two workers for this module's tests (the last one kills ``w1``)."""
+    with dask_processes(2) as c:
+        yield c
+
+
+def test_dask_scheduler_and_workers_give_the_pools_metrics(tiny_dataset, tmp_path, pool_report, cluster):
+    got = _bench_json(tmp_path, tiny_dataset, "tcp", "--scheduler", cluster[0])
+    assert got["metrics"] == pool_report["metrics"]
+    assert got["per_shape"] == pool_report["per_shape"]
+
+
+def test_a_worker_killed_mid_run_costs_only_time(tiny_dataset, pool_report, cluster):
+    from distributed import Client
+
+    gen = load_wireframes(tiny_dataset, split="all").houses
+    ref = load_wireframes(tiny_dataset, split="test").houses
+    config = BenchConfig(points=192, metrics=("cd", "emd"), seed=3, progress=False)  # as BENCH
+    address, workers = cluster
+    killed: dict = {}
+
+    def kill_when_busy():
+        # SIGKILL worker w1 as soon as the scheduler has given it a batch of the run
+        with Client(address, timeout=30) as c:
+            victim = next(a for a, w in c.scheduler_info()["workers"].items() if w["name"] == "w1")
+            deadline = time.monotonic() + 120
+            while time.monotonic() < deadline and not killed:
+                for a, keys in c.processing(workers=[victim]).items():
+                    if any(str(k).startswith("_run_group") for k in keys):
+                        os.kill(workers["w1"].pid, signal.SIGKILL)
+                        killed["keys"] = len(keys)
+                        break
+                time.sleep(0.02)
+
+    watcher = threading.Thread(target=kill_when_busy)
+    watcher.start()
+    try:
+        got, info = evaluate(gen, ref, BenchConfig(**{**config.__dict__, "scheduler": address}))
+    finally:
+        killed.setdefault("keys", 0)  # stop the watcher if the run ended first
+        watcher.join()
+    assert workers["w1"].wait(timeout=10) == -signal.SIGKILL  # it died mid-run, holding tasks
+    assert killed["keys"] > 0
+    assert got == pool_report["metrics"]
+    assert info["emd"]["pairs_computed"] > 0
+
+
+def test_no_scheduler_at_the_address_is_one_line_within_the_timeout(tiny_dataset):
+    address = f"tcp://127.0.0.1:{_free_port()}"
+    t = time.monotonic()
+    r = subprocess.run([sys.executable, "-m", "hwire", "bench", str(tiny_dataset), "--reference", str(tiny_dataset),
+                        *BENCH, "--scheduler", address, "--connect-timeout", "2"], env=_env(), capture_output=True,
+                       text=True, timeout=120)
+    elapsed = time.monotonic() - t
+    assert r.returncode == 1
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("hwire: error: scheduler " + address), r.stderr
+    assert "within 2 s" in lines[0] and "Traceback" not in r.stderr
+    # the 2 s wait plus the start of python, the inputs and the point clouds
+    assert elapsed < 40
+
+
+def test_without_a_scheduler_dask_is_never_imported(tiny_dataset, tmp_path):
+    code = (
+        "import sys\n"
+        "from click.testing import CliRunner\n"
+        "from hwire.main import main\n"
+        f"r = CliRunner().invoke(main, ['bench', {str(tiny_dataset)!r}, '--reference', {str(tiny_dataset)!r}, "
+        f"'--points', '32', '--metrics', 'cd', '--workers', '2', '--json', {str(tmp_path / 'r.json')!r}])\n"
+        "assert r.exit_code == 0, r.output\n"
+        "print(sorted(m for m in sys.modules if m.split('.')[0] in ('dask', 'distributed')))\n"
+    )
+    r = subprocess.run([sys.executable, "-c", code], env=_env(), capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip().splitlines()[-1] == "[]"
+    assert json.loads((tmp_path / "r.json").read_text())["metrics"]["COV-CD"] >= 0
