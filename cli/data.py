@@ -176,8 +176,12 @@ def render_plan_cmd(path: Path, grid: int | None, out: Path) -> None:
 @click.option("--split-by-order", is_flag=True, help="The authors' split: the first 90 % of plans by id train.")
 @click.option("--chunk-size", type=click.IntRange(min=1), default=64, show_default=True,
               help="Plans per resumable chunk.")
+@click.option("--scheduler", default=None, metavar="tcp://HOST:PORT|local",
+              help="Build the chunks on a Dask cluster (PLANS and OUT on a folder its workers share), or local.")
+@click.option("--connect-timeout", type=click.FloatRange(min=0, min_open=True), default=30.0, show_default=True,
+              help="Seconds to wait for --scheduler.")
 def build_dataset_cmd(plans: Path, out: Path, workers, seed, wall_height, roof, roof_max_height, overhang, order,
-                      max_segments, split_by_order, chunk_size) -> None:
+                      max_segments, split_by_order, chunk_size, scheduler, connect_timeout) -> None:
     """Build 3D house wireframes from a folder of RPLAN PNGs into a format v1 dataset.
 
     A killed run, started again with the same options, resumes where it stopped.
@@ -188,7 +192,8 @@ def build_dataset_cmd(plans: Path, out: Path, workers, seed, wall_height, roof, 
     params = BuildParams(seed=seed, wall_height=wall_height, roof=roof, roof_max_height=roof_max_height,
                          overhang=overhang, order=order, max_segments=max_segments)
     m = build_dataset(plans, out, params, DatasetOptions(split_by_order=split_by_order, chunk_size=chunk_size),
-                      workers=workers, progress=show_progress())
+                      workers=workers, progress=show_progress(), scheduler=scheduler,
+                      connect_timeout=connect_timeout)
     counts = ", ".join(f"{k} {v}" for k, v in m.counts.items())
     click.echo(f"wrote {out}: {counts}; {len(m.dropped)} plans dropped, {len(m.warnings)} repaired (see manifest.json)")
 

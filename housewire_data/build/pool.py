@@ -59,22 +59,38 @@ def build_one(path: Path, params: BuildParams) -> tuple[Any, str | None, list[st
     return house, None, notes
 
 
-def _chunk_job(args: tuple[list[str], dict, str, str]) -> int:
+def _chunk_job(args: tuple[list[str], dict, str, str], root: str | None = None) -> int:
+    # root: the client's working directory, against which a cluster worker (elsewhere)
+    # resolves the paths; the log keeps them as given, so the manifest is the local one
     files, params_d, shard_path, log_path = args
+    here = Path(root) if root is not None else Path()
     params = BuildParams.from_dict(params_d)
     houses, log = [], {"dropped": [], "warnings": []}
     for f in files:
-        house, reason, notes = build_one(Path(f), params)
+        house, reason, notes = build_one(here / f, params)
         if reason is not None:
             log["dropped"].append({"input": f, "reason": reason})
         else:
             houses.append(house)
         if notes:
             log["warnings"].append({"input": f, "reason": "; ".join(notes)})
-    write_shard(shard_path, HouseSet.from_houses(houses, params.order))
+    write_shard(here / shard_path, HouseSet.from_houses(houses, params.order))
     # the log is the chunk's completion mark: written last
-    atomic_write_bytes(log_path, json.dumps(log).encode())
+    atomic_write_bytes(here / log_path, json.dumps(log).encode())
     return len(files)
+
+
+def _run_on_cluster(jobs: list, bar, scheduler: str, workers: int | None, timeout: float) -> None:
+    """Every chunk job as a task of a Dask cluster (see :func:`build_dataset`); a failed
+    task raises here, and the chunks done so far stay done for a resumed run."""
+    from housewire_data.format.cluster import dask_client
+
+    with dask_client(scheduler, workers, timeout) as client:
+        from distributed import as_completed
+
+        futures = client.map(_chunk_job, jobs, root=os.getcwd(), pure=False)
+        for f in as_completed(futures, loop=client.loop):
+            bar.update(f.result())
 
 
 def _fingerprint(files: list[Path], params: BuildParams, options: DatasetOptions) -> str:
@@ -93,6 +109,8 @@ def build_dataset(
     options: DatasetOptions = DatasetOptions(),
     workers: int | None = None,
     progress: bool = True,
+    scheduler: str | None = None,
+    connect_timeout: float = 30.0,
 ) -> Manifest:
     """Build a dataset from a folder of RPLAN PNGs (see the module docstring).
 
@@ -104,6 +122,14 @@ def build_dataset(
         The dataset directory to write.
     workers : int, optional
         Processes (default: all cores); 1 runs in this process.
+    scheduler : str, optional
+        A Dask scheduler (``tcp://HOST:PORT``, or ``local`` for a
+        ``LocalCluster`` of ``workers`` processes): each chunk of plans is a
+        task, its shard written by the worker into ``out`` (a folder every
+        worker must see at the same path, as must ``plans``); the manifest is
+        written here. The same bytes as a local build.
+    connect_timeout : float
+        Seconds to wait for ``scheduler``.
 
     Returns
     -------
@@ -134,9 +160,11 @@ def build_dataset(
         if not log.exists():
             jobs.append(([str(f) for f in chunk], params.to_dict(), str(shard), str(log)))
     done = len(files) - sum(len(j[0]) for j in jobs)
-    workers = workers or os.cpu_count() or 1
+    asked, workers = workers, workers or os.cpu_count() or 1
     with tqdm(total=len(files), initial=done, desc="build-dataset", unit="plan", disable=not progress) as bar:
-        if workers == 1 or len(jobs) <= 1:
+        if scheduler is not None and jobs:
+            _run_on_cluster(jobs, bar, scheduler, asked, connect_timeout)
+        elif workers == 1 or len(jobs) <= 1:
             for j in jobs:
                 bar.update(_chunk_job(j))
         else:

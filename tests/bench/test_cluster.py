@@ -10,70 +10,21 @@ from __future__ import annotations
 import json
 import os
 import signal
-import socket
 import subprocess
 import sys
 import threading
 import time
-from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from hwire.main import main
 
 from housewire_bench.evaluate import BenchConfig, evaluate
 from housewire_bench.inputs import load_wireframes
-from hwire.main import main
+from tests.cluster_helpers import dask_env, dask_processes, free_port
 
-ROOT = Path(__file__).resolve().parents[2]
-DASK = Path(sys.executable).parent / "dask"
 BENCH = ["--points", "192", "--metrics", "cd,emd", "--seed", "3"]
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def _env() -> dict:
-    return {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]),
-            "OMP_NUM_THREADS": "1", "DASK_DISTRIBUTED__WORKER__DAEMON": "False"}
-
-
-@contextmanager
-def dask_processes(n_workers: int):
-    """``dask scheduler`` and ``n_workers`` single-threaded ``dask worker`` processes (no nanny,
-    so that a worker's pid is the process that computes), named ``w0``, ``w1``, ...
-
-    Yields ``(address, {name: Popen})`` once every worker has registered.
-    """
-    from distributed import Client
-
-    port = _free_port()
-    address = f"tcp://127.0.0.1:{port}"
-    procs = [subprocess.Popen([str(DASK), "scheduler", "--host", "127.0.0.1", "--port", str(port),
-                               "--no-dashboard"], env=_env(), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
-    workers = {}
-    try:
-        for k in range(n_workers):
-            workers[f"w{k}"] = subprocess.Popen(
-                [str(DASK), "worker", address, "--nthreads", "1", "--no-nanny", "--no-dashboard", "--host",
-                 "127.0.0.1", "--name", f"w{k}"], env=_env(), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        procs += workers.values()
-        with Client(address, timeout=60) as c:
-            c.wait_for_workers(n_workers, timeout=60)
-        yield address, workers
-    finally:
-        for p in reversed(procs):
-            if p.poll() is None:
-                p.terminate()
-        for p in procs:
-            try:
-                p.wait(timeout=20)
-            except subprocess.TimeoutExpired:
-                p.kill()
-                p.wait()
 
 
 def _bench_json(tmp_path: Path, dataset: Path, name: str, *extra: str) -> dict:
@@ -124,7 +75,7 @@ def test_a_worker_killed_mid_run_costs_only_time(tiny_dataset, pool_report, clus
             victim = next(a for a, w in c.scheduler_info()["workers"].items() if w["name"] == "w1")
             deadline = time.monotonic() + 120
             while time.monotonic() < deadline and not killed:
-                for a, keys in c.processing(workers=[victim]).items():
+                for keys in c.processing(workers=[victim]).values():
                     if any(str(k).startswith("_run_group") for k in keys):
                         os.kill(workers["w1"].pid, signal.SIGKILL)
                         killed["keys"] = len(keys)
@@ -145,10 +96,10 @@ def test_a_worker_killed_mid_run_costs_only_time(tiny_dataset, pool_report, clus
 
 
 def test_no_scheduler_at_the_address_is_one_line_within_the_timeout(tiny_dataset):
-    address = f"tcp://127.0.0.1:{_free_port()}"
+    address = f"tcp://127.0.0.1:{free_port()}"
     t = time.monotonic()
     r = subprocess.run([sys.executable, "-m", "hwire", "bench", str(tiny_dataset), "--reference", str(tiny_dataset),
-                        *BENCH, "--scheduler", address, "--connect-timeout", "2"], env=_env(), capture_output=True,
+                        *BENCH, "--scheduler", address, "--connect-timeout", "2"], env=dask_env(), capture_output=True,
                        text=True, timeout=120)
     elapsed = time.monotonic() - t
     assert r.returncode == 1
@@ -169,7 +120,7 @@ def test_without_a_scheduler_dask_is_never_imported(tiny_dataset, tmp_path):
         "assert r.exit_code == 0, r.output\n"
         "print(sorted(m for m in sys.modules if m.split('.')[0] in ('dask', 'distributed')))\n"
     )
-    r = subprocess.run([sys.executable, "-c", code], env=_env(), capture_output=True, text=True, timeout=300)
+    r = subprocess.run([sys.executable, "-c", code], env=dask_env(), capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     assert r.stdout.strip().splitlines()[-1] == "[]"
     assert json.loads((tmp_path / "r.json").read_text())["metrics"]["COV-CD"] >= 0
