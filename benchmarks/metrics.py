@@ -35,6 +35,12 @@ on the CPU, and on ``--device cuda`` where given (then also CD by
 target within 1e-6); and the ratio of approxmatch to the exact W2^2 of the
 same pairs at 256 points (median, max).
 
+Part 6 (``--dask-n N``, 0 to skip): all metrics for N vs N houses at
+``--emd-points`` points, in the process pool of ``--workers`` (default 2) and
+on ``--scheduler local`` with as many worker processes, in the same run: both
+wall times (the LocalCluster's start and stop included), their ratio (target:
+within 1.15) and whether every metric is identical (target: yes, bit for bit).
+
 ``--n 0`` skips part 1.
 """
 
@@ -87,6 +93,7 @@ def main() -> None:
     ap.add_argument("--approx-pairs", type=int, default=64, help="pairs timed for approxmatch")
     ap.add_argument("--device", default=None, help="also time approxmatch (and check CD) on this torch device")
     ap.add_argument("--workers", type=int, default=None)
+    ap.add_argument("--dask-n", type=int, default=0, help="N vs N: the process pool against --scheduler local")
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
@@ -133,6 +140,26 @@ def main() -> None:
             print(f"w2sq / w1 time: {times['w2sq'] / times['w1']:.2f} (target: within 1.5)")
         if args.approx_pairs:
             approx_part(args, tmp)
+        if args.dask_n:
+            dask_part(args, tmp)
+
+
+def dask_part(args, tmp: Path) -> None:
+    """Part 6: the process pool against a LocalCluster of as many workers, same houses, same run."""
+    k, w = args.dask_n, args.workers or 2
+    hs = houses(2 * k, tmp, seed=6)
+    res = {}
+    for name, scheduler in (("process pool", None), ("--scheduler local", "local")):
+        cfg = BenchConfig(points=args.emd_points, workers=w, progress=False, scheduler=scheduler)
+        t = time.perf_counter()
+        m, _ = evaluate(hs[k:], hs[:k], cfg)
+        res[name] = (m, time.perf_counter() - t)
+        print(f"all metrics, {k} vs {k} houses at {args.emd_points} points, {name} of {w} workers: "
+              f"{res[name][1]:.1f} s", flush=True)
+    (m_pool, t_pool), (m_dask, t_dask) = res["process pool"], res["--scheduler local"]
+    same = all(m_pool[key] == m_dask[key] for key in m_pool) and m_pool.keys() == m_dask.keys()
+    print(f"--scheduler local / process pool wall time: {t_dask / t_pool:.3f} (target: within 1.15); "
+          f"metrics identical: {same}")
 
 
 def cd_part(args, tmp: Path) -> None:

@@ -114,6 +114,20 @@ def _approx_set_metrics(clouds: Sequence[np.ndarray], n_ref: int, n_gen: int, co
     return _scaled("emd", nb, 1e2), info, nb
 
 
+def _connect(config: BenchConfig, wanted: list[str], stack: ExitStack):
+    """A client of ``config.scheduler`` for the rest of ``stack``, its workers already warming
+    up the exact distances of ``wanted`` (their futures held by the stack until it closes)."""
+    from housewire_data.format.cluster import dask_client
+
+    from .cluster import warm_up_workers
+
+    client = stack.enter_context(dask_client(config.scheduler, config.workers, config.connect_timeout))
+    warming = warm_up_workers(client, [distance_for(w, config.emd_variant) for w in wanted
+                                       if w != "emd" or config.emd_variant != "approxmatch"])
+    stack.callback(warming.clear)
+    return client
+
+
 def evaluate(samples: Sequence[tuple[np.ndarray, np.ndarray]], reference: Sequence[tuple[np.ndarray, np.ndarray]],
              config: BenchConfig = BenchConfig(), progress: Progress | None = None) -> tuple[dict[str, float], dict]:
     """Table 1's metrics of ``samples`` against ``reference``.
@@ -159,20 +173,11 @@ def evaluate(samples: Sequence[tuple[np.ndarray, np.ndarray]], reference: Sequen
                     m, info[metric], nb = _approx_set_metrics(clouds, n_scored, n_gen, config, progress)
                 else:
                     if config.scheduler is not None and client is None:  # one connection for the run
-                        from housewire_data.format.cluster import dask_client
-
-                        from .cluster import warm_up_workers
-
-                        client = stack.enter_context(dask_client(config.scheduler, config.workers,
-                                                                 config.connect_timeout))
-                        warming = warm_up_workers(client, [distance_for(m, config.emd_variant) for m in wanted
-                                                 if m != "emd" or config.emd_variant != "approxmatch"])
+                        client = _connect(config, wanted, stack)
                     m, info[metric], nb = _set_metrics(metric, clouds, n_scored, n_gen, config, progress, client)
                 info[metric]["ties"] = nb.ties
                 info[metric]["per_shape"] = per_shape(nb)
                 metrics.update(m)
-            if client is not None:
-                del warming
     if "cvp" in config.metrics:
         metrics["2L-CVP"], metrics["3L-CVP"] = cvp(samples)
     if "kld" in config.metrics:
