@@ -10,8 +10,8 @@ without ``--scheduler`` never imports Dask.
 from __future__ import annotations
 
 import os
-from contextlib import contextmanager
 from collections.abc import Iterator
+from contextlib import contextmanager
 
 from .errors import ClusterError, UsageError
 

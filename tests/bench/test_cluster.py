@@ -100,7 +100,7 @@ def test_no_scheduler_at_the_address_is_one_line_within_the_timeout(tiny_dataset
     t = time.monotonic()
     r = subprocess.run([sys.executable, "-m", "hwire", "bench", str(tiny_dataset), "--reference", str(tiny_dataset),
                         *BENCH, "--scheduler", address, "--connect-timeout", "2"], env=dask_env(), capture_output=True,
-                       text=True, timeout=120)
+                       text=True, timeout=120, check=False)
     elapsed = time.monotonic() - t
     assert r.returncode == 1
     lines = r.stderr.strip().splitlines()
@@ -120,7 +120,7 @@ def test_without_a_scheduler_dask_is_never_imported(tiny_dataset, tmp_path):
         "assert r.exit_code == 0, r.output\n"
         "print(sorted(m for m in sys.modules if m.split('.')[0] in ('dask', 'distributed')))\n"
     )
-    r = subprocess.run([sys.executable, "-c", code], env=dask_env(), capture_output=True, text=True, timeout=300)
+    r = subprocess.run([sys.executable, "-c", code], env=dask_env(), capture_output=True, text=True, timeout=300, check=False)
     assert r.returncode == 0, r.stderr
     assert r.stdout.strip().splitlines()[-1] == "[]"
     assert json.loads((tmp_path / "r.json").read_text())["metrics"]["COV-CD"] >= 0
