@@ -141,6 +141,8 @@ def build_abc_dataset(
     options: DatasetOptions = DatasetOptions(),
     workers: int | None = None,
     progress: bool = True,
+    scheduler: str | None = None,
+    connect_timeout: float = 30.0,
 ) -> Manifest:
     """Build the planar CAD wireframes of an ABC chunk into a dataset (resumable,
     parallel, every rejected model listed with its reason in the manifest).
@@ -157,9 +159,15 @@ def build_abc_dataset(
         Chunks, split and shard sizes, as for RPLAN builds.
     workers : int, optional
         Processes (default: all cores); 1 runs in this process.
+    scheduler : str, optional
+        A Dask scheduler (``tcp://HOST:PORT`` or ``local``), as for RPLAN builds
+        (:func:`housewire_data.build.pool.build_dataset`).
+    connect_timeout : float
+        Seconds to wait for ``scheduler``.
 
     Returns
     -------
     Manifest
     """
-    return build_dataset(abc_dir, out, params, options, workers=workers, progress=progress, source=ABC)
+    return build_dataset(abc_dir, out, params, options, workers=workers, progress=progress, source=ABC,
+                         scheduler=scheduler, connect_timeout=connect_timeout)

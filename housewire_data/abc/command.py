@@ -12,11 +12,12 @@ __all__ = ["build_abc_command"]
 
 
 def build_abc_command(abc_dir: Path, out: Path, seed: int, max_segments: int, split_by_order: bool, chunk_size: int,
-                      workers: int | None, progress: bool) -> str:
+                      workers: int | None, progress: bool, scheduler: str | None = None,
+                      connect_timeout: float = 30.0) -> str:
     """Build the ABC dataset and return the line the command prints."""
     m = build_abc_dataset(abc_dir, out, AbcParams(seed=seed, max_segments=max_segments),
                           DatasetOptions(split_by_order=split_by_order, chunk_size=chunk_size),
-                          workers=workers, progress=progress)
+                          workers=workers, progress=progress, scheduler=scheduler, connect_timeout=connect_timeout)
     counts = ", ".join(f"{k} {v}" for k, v in m.counts.items())
     reasons: dict[str, int] = {}
     for d in m.dropped:

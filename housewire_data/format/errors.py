@@ -18,6 +18,7 @@ __all__ = [
     "ReadError",
     "UsageError",
     "LockError",
+    "ClusterError",
 ]
 
 
@@ -52,3 +53,7 @@ class UsageError(HousewireError, ValueError):
 
 class LockError(HousewireError, OSError):
     """An output folder is being written by another running process."""
+
+
+class ClusterError(HousewireError, ConnectionError):
+    """A Dask scheduler that cannot be reached (or a cluster that cannot start)."""
