@@ -38,7 +38,8 @@ def main() -> None:
 
 from .bench import bench_cmd, table_cmd  # noqa: E402  (the commands register on main once it exists)
 from .data import DATA_COMMANDS  # noqa: E402
-from .model import pack_cmd, sample_cmd, train_group  # noqa: E402
+from .model import pack_cmd, train_group  # noqa: E402
+from .sample import sample_cmd  # noqa: E402
 
 for _cmd in (*DATA_COMMANDS, bench_cmd, table_cmd, train_group, sample_cmd, pack_cmd):
     main.add_command(_cmd)

@@ -1,5 +1,5 @@
-"""The model commands: ``hwire train``, ``hwire sample``, ``hwire pack``,
-thin commands over :mod:`housewire_model`."""
+"""The model commands: ``hwire train``, ``hwire pack`` (``hwire sample`` is in
+:mod:`.sample`), thin commands over :mod:`housewire_model`."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import click
 
 from .progress import show_progress
 
-__all__ = ["train_group", "sample_cmd", "pack_cmd", "DEFAULT_RUNS"]
+__all__ = ["train_group", "pack_cmd", "DEFAULT_RUNS"]
 
 DEFAULT_RUNS = Path("runs")
 
@@ -31,6 +31,8 @@ _TRAIN_OPTIONS = [
                  help="Continue the run in OUT from its last checkpoint, with its saved config."),
     click.option("--device", default=None, help="cpu, cuda, cuda:1 ... (default: cuda when available)."),
     click.option("--quiet", "-q", is_flag=True, help="No progress bar."),
+    click.option("--conditional", is_flag=True, help="3dwire: room-type tokens and a condition (rooms, roof, "
+                 "footprint) as prefix embeddings, with condition dropout for guidance."),
 ]
 
 
@@ -40,11 +42,20 @@ def _train_options(f):
     return f
 
 
-def _setup(config: str, overrides, out, resume: bool, model: str = "3dwire", stage: str | None = None):
+def _setup(config: str, overrides, out, resume: bool, model: str = "3dwire", stage: str | None = None,
+           conditional: bool = False, init: Path | None = None):
     from housewire_data.format.errors import UsageError
-    from housewire_model.config import PRESETS, load_config
+    from housewire_model.config import PRESETS, ModelConfig, apply_overrides, load_config
 
-    cfg = load_config(config, list(overrides), model)
+    if conditional and model != "3dwire":
+        raise UsageError("--conditional is for the reference model (--model 3dwire)")
+    overrides = list(overrides) + (["transformer.conditional=true", "transformer.room_tokens=true"] if conditional else [])
+    if init is not None:  # the starting transformer's config, then the overrides
+        from housewire_model.checkpoint import load_checkpoint
+
+        cfg = apply_overrides(ModelConfig.from_dict(load_checkpoint(init, kind="transformer")["config"]), overrides)
+        return cfg, out if out is not None else DEFAULT_RUNS / f"{Path(init).stem}-init"
+    cfg = load_config(config, overrides, model)
     if stage is not None and stage not in cfg.stages:
         raise UsageError(f"hwire train {stage}: not a stage of {cfg.model}; "
                          f"train it with hwire train --model {cfg.model}")
@@ -95,7 +106,7 @@ def _report_transformer(result, stage: str = "transformer", last_stage: bool = T
 @click.group("train", invoke_without_command=True)
 @_train_options
 @click.pass_context
-def train_group(ctx, data, out, model, config, overrides, steps, resume, device, quiet):
+def train_group(ctx, data, out, model, config, overrides, steps, resume, device, quiet, conditional):
     """Train a model: the reference model (the autoencoder, then the
     transformer on the frozen EMA autoencoder; or one stage: ``hwire train
     autoencoder``, ``hwire train transformer --autoencoder CKPT``), or a
@@ -109,7 +120,7 @@ def train_group(ctx, data, out, model, config, overrides, steps, resume, device,
         return
     from housewire_model.train import finish_distributed, train
 
-    cfg, out = _setup(config, overrides, out, resume, model)
+    cfg, out = _setup(config, overrides, out, resume, model, conditional=conditional)
     first, last = train(data, out, cfg, resume=resume, device=device, progress=show_progress(quiet), steps=steps)
     finish_distributed()
     if cfg.model == "polygen":
@@ -122,11 +133,11 @@ def train_group(ctx, data, out, model, config, overrides, steps, resume, device,
 
 @train_group.command("autoencoder")
 @_train_options
-def train_autoencoder_cmd(data, out, model, config, overrides, steps, resume, device, quiet):
+def train_autoencoder_cmd(data, out, model, config, overrides, steps, resume, device, quiet, conditional):
     """Train the autoencoder alone (OUT/autoencoder/last.pt)."""
     from housewire_model.train import finish_distributed, train_autoencoder
 
-    cfg, out = _setup(config, overrides, out, resume, model, "autoencoder")
+    cfg, out = _setup(config, overrides, out, resume, model, "autoencoder", conditional)
     result = train_autoencoder(data, out, cfg, resume=resume, device=device, progress=show_progress(quiet), steps=steps)
     finish_distributed()
     _report_autoencoder(result)
@@ -134,50 +145,24 @@ def train_autoencoder_cmd(data, out, model, config, overrides, steps, resume, de
 
 @train_group.command("transformer")
 @_train_options
-@click.option("--autoencoder", "autoencoder", type=click.Path(path_type=Path), required=True,
+@click.option("--autoencoder", "autoencoder", type=click.Path(path_type=Path), default=None,
               help="Autoencoder checkpoint (frozen; its EMA weights).")
-def train_transformer_cmd(data, out, model, config, overrides, steps, resume, device, quiet, autoencoder):
+@click.option("--init", "init", type=click.Path(path_type=Path), default=None,
+              help="Instead of --autoencoder: a transformer checkpoint to start from (its frozen autoencoder, its "
+              "config and weights; --conditional extends them).")
+def train_transformer_cmd(data, out, model, config, overrides, steps, resume, device, quiet, conditional, autoencoder,
+                          init):
     """Train the transformer alone on a trained autoencoder (OUT/transformer/last.pt)."""
+    from housewire_data.format.errors import UsageError
     from housewire_model.train import finish_distributed, train_transformer
 
-    cfg, out = _setup(config, overrides, out, resume, model, "transformer")
+    if (autoencoder is None) == (init is None):
+        raise UsageError("hwire train transformer: give --autoencoder CKPT or --init CKPT (one of them)")
+    cfg, out = _setup(config, overrides, out, resume, model, "transformer", conditional, init)
     result = train_transformer(data, out, cfg, autoencoder, resume=resume, device=device, progress=show_progress(quiet),
-                               steps=steps)
+                               steps=steps, init=init)
     finish_distributed()
     _report_transformer(result)
-
-
-@click.command("sample")
-@click.option("--checkpoint", type=click.Path(path_type=Path), default=DEFAULT_RUNS / "tiny" / "transformer" / "last.pt",
-              show_default=True, help="A run directory (its last stage's last.pt) or a final-stage checkpoint "
-              "(transformer or segment: it carries its first stage).")
-@click.option("-n", "count", type=click.IntRange(min=1), default=16, show_default=True, help="How many houses.")
-@click.option("-o", "--out", type=click.Path(path_type=Path), default=Path("samples"), show_default=True)
-@click.option("--temperature", type=click.FloatRange(min=0.0), default=1.0, show_default=True, help="0 is the argmax.")
-@click.option("--top-k", type=click.IntRange(min=1), default=None,
-              help="Keep the K likeliest tokens (default: 10 % of the vocabulary; not polygen).")
-@click.option("--top-p", type=click.FloatRange(min=0.0, max=1.0, min_open=True), default=None,
-              help="polygen: nucleus sampling (default: the config's, 0.9 as PolyGen).")
-@click.option("--seed", type=int, default=0, show_default=True)
-@click.option("--batch", type=click.IntRange(min=1), default=16, show_default=True, help="Sequences sampled together.")
-@click.option("--device", default=None, help="cpu, cuda ... (default: cuda when available).")
-@click.option("--max-segments", type=click.IntRange(min=1), default=None, help="Stop a house at this many segments.")
-@click.option("--prefix", type=click.Path(path_type=Path), default=None, help="Complete this house (a .npz of one house).")
-@click.option("--keep", default="exterior", show_default=True, help="With --prefix: 'exterior' or a number of segments to keep.")
-@click.option("--no-cache", is_flag=True, help="Recompute the whole prefix at every step (slow; for comparison).")
-@click.option("--overwrite", is_flag=True, help="Replace the samples already in OUT.")
-@click.option("--quiet", "-q", is_flag=True)
-def sample_cmd(checkpoint, count, out, temperature, top_k, top_p, seed, batch, device, max_segments, prefix, keep,
-               no_cache, overwrite, quiet):
-    """Sample houses into OUT: published-layout files, a format v1 copy in
-    OUT/v1, and OUT/manifest.json (read by ``hwire bench OUT``)."""
-    from housewire_model.generate import sample_houses
-
-    r = sample_houses(checkpoint, count, out, temperature=temperature, top_k=top_k, seed=seed, batch=batch,
-                      device=device, prefix=prefix, keep=keep, max_segments=max_segments, cache=not no_cache,
-                      progress=show_progress(quiet), overwrite=overwrite, top_p=top_p)
-    click.echo(f"wrote {r.written} houses to {out} in {r.seconds:.1f} s"
-               + (f"; {len(r.invalid)} sequences decoded to no valid house (listed in {out}/manifest.json)" if r.invalid else ""))
 
 
 @click.command("pack")

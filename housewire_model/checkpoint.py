@@ -6,7 +6,8 @@ PolyGen's "vertex" or "segment"), ``step``, the full ``config``
 on, the training ``dataset`` path, the model, optimizer and (autoencoder) EMA
 states. A transformer checkpoint also carries the frozen EMA autoencoder it
 was trained on (a segment checkpoint its vertex model, ``vertex``), so
-sampling needs one file. :func:`pack_checkpoint` makes a final-stage
+sampling needs one file; a conditional one its ``condition_vocab``
+(:class:`~housewire_model.conditioning.ConditionVocab`). :func:`pack_checkpoint` makes a final-stage
 checkpoint to share: no optimizer, float16 weights, the dataset's build
 parameters and a summary of both stages' training logs inside.
 """
@@ -87,7 +88,12 @@ def build_models(ck: dict[str, Any], device="cpu"):
     cfg = ModelConfig.from_dict(ck["config"])
     tf = None
     if ck["kind"] == "transformer":
-        tf = build_transformer(cfg.transformer, ae.cfg.codebook_size)
+        sizes = ()
+        if ck.get("condition_vocab"):
+            from .conditioning import ConditionVocab
+
+            sizes = ConditionVocab.from_dict(ck["condition_vocab"]).sizes
+        tf = build_transformer(cfg.transformer, ae.cfg.codebook_size, sizes)
         tf.load_state_dict(ck["model"])
         tf.to(device).eval()
     return cfg, ae, tf

@@ -90,6 +90,10 @@ class TransformerConfig:
     max_segments: int = 400  # sequences hold this many segments plus the end token
     rotary: bool = False  # rotary (relative) positions in the decoders' attention, besides the absolute embedding
     fine_context: int = 0  # the fine stage also reads the tokens of this many previous segments (0: the paper's)
+    room_tokens: bool = False  # a room-type marker segment before each room component (decoded rooms get a type)
+    conditional: bool = False  # learned prefix embeddings of a condition (rooms, roof, footprint): hwire train --conditional
+    condition_dropout: float = 0.1  # training: the whole condition dropped (free) for classifier-free guidance
+    attribute_dropout: float = 0.2  # training: each of rooms, roof, footprint dropped alone
 
 
 @dataclass

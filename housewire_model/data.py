@@ -50,6 +50,9 @@ class SegmentBatch:
         Vertices in the batch.
     edge_index : (2, E) int64
         The segment graph over flattened positions ``b * L + i``.
+    room_start : (B, L) int64, optional
+        With ``collate(..., room_tokens=True)``: the room-type marker before
+        each segment, -1 for none (:func:`~housewire_model.roomtokens.room_starts`).
     """
 
     bins: "torch.Tensor"
@@ -62,6 +65,7 @@ class SegmentBatch:
     vertex_index: "torch.Tensor"
     n_vertices: int
     edge_index: "torch.Tensor"
+    room_start: "torch.Tensor | None" = None
 
     def to(self, device) -> "SegmentBatch":
         moved = {}
@@ -71,9 +75,11 @@ class SegmentBatch:
         return SegmentBatch(**moved)
 
 
-def collate(houses: list[House], n_bins: int = 128) -> SegmentBatch:
-    """Features of houses, padded to the longest."""
+def collate(houses: list[House], n_bins: int = 128, room_tokens: bool = False) -> SegmentBatch:
+    """Features of houses, padded to the longest; with ``room_tokens`` their room-type markers too."""
     import torch
+
+    from .roomtokens import room_starts
 
     B = len(houses)
     L = max(len(h.lines) for h in houses)
@@ -99,6 +105,11 @@ def collate(houses: list[House], n_bins: int = 128) -> SegmentBatch:
         nv += len(h.vertices)
         edges.append(f["graph"] + b * L)
     tensors = {k: torch.from_numpy(v) for k, v in out.items()}
+    if room_tokens:
+        starts = np.full((B, L), -1, np.int64)
+        for b, h in enumerate(houses):
+            starts[b, : len(h.lines)] = room_starts(h)
+        tensors["room_start"] = torch.from_numpy(starts)
     return SegmentBatch(n_vertices=nv, edge_index=torch.from_numpy(np.concatenate(edges, axis=1)), **tensors)
 
 

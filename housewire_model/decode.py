@@ -4,7 +4,9 @@ The decoder writes two endpoints per segment; endpoints with identical
 coordinates (the same bins) are merged into one vertex, zero-length and
 repeated segments are dropped, and connected components are labelled in the
 order the sequence implies: the first component to appear is the exterior,
-the last the roof, the others rooms (type unknown, -1). The house is then put
+the last the roof, the others rooms (type unknown, -1, unless the sequence
+carried room-type tokens: then a room takes the type of the marker before its
+first segment). The house is then put
 in the dataset's segment order and checked like any stored house.
 """
 
@@ -30,7 +32,7 @@ class Decoded:
     repeated: int = 0  # segments dropped as repeats of an earlier one
 
 
-def segments_to_house(coords: np.ndarray, order: str = "semantic") -> Decoded:
+def segments_to_house(coords: np.ndarray, order: str = "semantic", room_types: np.ndarray | None = None) -> Decoded:
     """A house from segment endpoint coordinates.
 
     Parameters
@@ -39,6 +41,10 @@ def segments_to_house(coords: np.ndarray, order: str = "semantic") -> Decoded:
         ``(x0, y0, z0, x1, y1, z1)`` per segment, in sequence order.
     order : str
         The segment order to store the house in ("semantic" or "zyx").
+    room_types : (S,) int, optional
+        Per segment, the room type of the marker before it
+        (:func:`~housewire_model.roomtokens.split_markers`; -1 unknown, -2
+        none): a room component takes the value at its first segment.
 
     Examples
     --------
@@ -59,6 +65,7 @@ def segments_to_house(coords: np.ndarray, order: str = "semantic") -> Decoded:
     keep = np.sort(first)
     repeated = len(lines) - len(keep)
     lines = lines[keep]
+    source = np.flatnonzero(nonzero)[keep]  # each kept segment's index in the sequence
     if len(lines) == 0:
         return Decoded(None, "every segment has zero length", zero, repeated)
     used, lines = np.unique(lines, return_inverse=True)
@@ -75,7 +82,11 @@ def segments_to_house(coords: np.ndarray, order: str = "semantic") -> Decoded:
     sem_of[0] = SEMANTIC_EXTERIOR
     if C > 1:
         sem_of[-1] = SEMANTIC_ROOF
-    house = House.make(verts, lines, sem_of[comp], comp, np.full(C, -1, np.int16))
+    types = np.full(C, -1, np.int16)
+    if room_types is not None and C > 2:
+        t = np.asarray(room_types, np.int64)[source[first_seg[np.argsort(rank)]]]  # at each component's first segment
+        types[1:-1] = np.maximum(t[1:-1], -1)
+    house = House.make(verts, lines, sem_of[comp], comp, types)
     house = apply_order(house, order)
     problems = check_geometry(house.vertices, house.lines.astype(np.int64))
     if not problems:

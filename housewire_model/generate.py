@@ -7,6 +7,11 @@ bench OUT`` finds its reference).
 
 A sequence that decodes to no valid house is reported in the manifest's
 ``invalid`` list with the reason and never written.
+
+A conditional checkpoint samples each house for a condition (one for all, or
+one per sample) with classifier-free guidance; the manifest's
+``conditions`` holds each written house's condition, in file order, and an
+invalid sequence's entry its condition.
 """
 
 from __future__ import annotations
@@ -74,17 +79,24 @@ def unify_by_code(tokens: np.ndarray, bins: np.ndarray) -> np.ndarray:
 
 
 def decode_sequences(ae, sequences: list[np.ndarray], order: str = "semantic", device="cpu",
-                     merge: str = "code") -> list[Decoded]:
+                     merge: str = "code", marker_base: int | None = None) -> list[Decoded]:
     """Token sequences (S_i, 4) to houses, through the autoencoder's decoder.
 
     ``merge="code"`` first gives endpoints of the same vertex code the same
     bins (:func:`unify_by_code`); ``"bins"`` merges only endpoints decoded to
-    identical bins.
+    identical bins. ``marker_base``: the sequences carry room-type markers
+    from this token on (:mod:`~housewire_model.roomtokens`); the rooms get
+    their types.
     """
     import torch
 
+    from .roomtokens import split_markers
+
     out = []
     for seq in sequences:
+        types = None
+        if marker_base is not None:
+            seq, types = split_markers(seq, marker_base)
         if len(seq) == 0:
             out.append(Decoded(None, "the sequence ended before its first segment"))
             continue
@@ -93,7 +105,7 @@ def decode_sequences(ae, sequences: list[np.ndarray], order: str = "semantic", d
         bins = ae.decode_tokens(tokens, mask)[0].cpu().numpy()
         if merge == "code":
             bins = unify_by_code(seq, bins)
-        out.append(segments_to_house(dequantize(bins, ae.cfg.n_bins), order))
+        out.append(segments_to_house(dequantize(bins, ae.cfg.n_bins), order, types))
     return out
 
 
@@ -148,9 +160,11 @@ def resolve_checkpoint(path: str | Path) -> Path:
 
 
 def _sampler(ck: dict[str, Any], device, temperature: float, top_k: int | None, top_p: float | None,
-             max_segments: int | None, pre, cache: bool):
-    """``(model name, order, top_k, extra manifest keys, draw)``: ``draw(b, generator)`` gives
-    ``b`` decoded houses and their sequences' segment counts."""
+             max_segments: int | None, pre, cache: bool, guidance: float = 1.0):
+    """``(model name, order, top_k, extra manifest keys, draw)``: ``draw(b, generator, condition)`` gives
+    ``b`` decoded houses and their sequences' segment counts (``condition`` (b, A) or None)."""
+    import torch
+
     from .sampling import default_top_k, sample_tokens
 
     order = ck.get("segment_order", "semantic")
@@ -164,7 +178,7 @@ def _sampler(ck: dict[str, Any], device, temperature: float, top_k: int | None, 
         cfg, vm, sm = build_polygen(ck, device)
         top_p = cfg.polygen.top_p if top_p is None else top_p
 
-        def draw_polygen(b, g):
+        def draw_polygen(b, g, condition=None):
             rows = sample_wireframes(vm, sm, b, g, temperature, top_p, cache, device)
             return [segments_to_house(c, order) for _, _, c in rows], [len(s) // 2 for _, s, _ in rows]
 
@@ -174,11 +188,37 @@ def _sampler(ck: dict[str, Any], device, temperature: float, top_k: int | None, 
     cfg, ae, tf = build_models(ck, device)
     top_k = default_top_k(tf.vocab) if top_k is None else top_k
 
-    def draw(b, g):
-        seqs = sample_tokens(tf, b, g, temperature, top_k, max_segments, prefix=pre, cache=cache, device=device)
-        return decode_sequences(ae, seqs, order, device), [len(s) for s in seqs]
+    marker_base = tf.marker_base if getattr(tf, "markers", 0) else None
 
-    return cfg.model, order, top_k, {}, draw
+    def draw(b, g, condition=None):
+        cond = None if condition is None else torch.from_numpy(condition).to(device)
+        seqs = sample_tokens(tf, b, g, temperature, top_k, max_segments, prefix=pre, cache=cache, device=device,
+                             condition=cond, guidance=guidance)
+        return decode_sequences(ae, seqs, order, device, marker_base=marker_base), [len(s) for s in seqs]
+
+    extra = {"guidance": guidance} if tf.conditional else {}
+    return cfg.model, order, top_k, extra, draw
+
+
+def _conditions(ck: dict[str, Any], conditions, n: int):
+    """The conditions per sample as dicts (or None) and encoded (n, A), or (None, None) without any."""
+    if conditions is None:
+        return None, None
+    if not ck.get("condition_vocab"):
+        raise UsageError("this checkpoint is not conditional: train one with hwire train --conditional "
+                         "(--condition and --guidance need it)")
+    from .conditioning import ConditionVocab, encode_conditions
+
+    conditions = list(conditions)
+    if len(conditions) not in (1, n):
+        raise UsageError(f"{len(conditions)} conditions for {n} samples: give one, or one per sample")
+    dicts = [c if c is None or isinstance(c, dict) else c.to_dict() for c in conditions]
+    dicts = dicts * n if len(dicts) == 1 else dicts
+    try:
+        values = encode_conditions(dicts, ConditionVocab.from_dict(ck["condition_vocab"]))
+    except ValueError as e:
+        raise UsageError(str(e)) from None
+    return dicts, values
 
 
 def _prepare_out(out: Path, overwrite: bool) -> None:
@@ -214,6 +254,8 @@ def sample_houses(
     progress: bool = True,
     overwrite: bool = False,
     top_p: float | None = None,
+    conditions=None,
+    guidance: float = 1.0,
 ) -> SampleReport:
     """Sample ``n`` houses into ``out`` (see the module docstring).
 
@@ -225,6 +267,11 @@ def sample_houses(
     config (nucleus sampling, polygen only). A folder that already holds
     houses is refused unless ``overwrite``, which first removes the earlier
     samples (a samples folder's own files only).
+
+    ``conditions`` (a conditional checkpoint): one
+    :class:`~housewire_data.condition.Condition` (or its dict) for every
+    sample, or one per sample; ``guidance`` the classifier-free guidance scale
+    (1: conditional, 0: unconditional).
     """
     import time
 
@@ -244,23 +291,33 @@ def sample_houses(
     if prefix is not None:
         _, ae, _ = build_models(ck, device)
         pre = prefix_tokens(ae, _read_house(Path(prefix)), keep, ck.get("segment_order", "semantic"), device)
-    model, order, top_k, extra, draw = _sampler(ck, device, temperature, top_k, top_p, max_segments, pre, cache)
+    if ck["kind"] == "segment" and (conditions is not None or guidance != 1.0):
+        raise UsageError("polygen samples unconditionally: --condition and --guidance are for 3dwire")
+    cond_dicts, cond_values = _conditions(ck, conditions, n)
+    model, order, top_k, extra, draw = _sampler(ck, device, temperature, top_k, top_p, max_segments, pre, cache,
+                                                guidance)
     out = Path(out)
     _prepare_out(out, overwrite)
     houses: list[House] = []
     invalid: list[dict[str, Any]] = []
     files: list[str] = []
+    written_conditions: list[dict[str, Any]] = []
     bar = tqdm(total=n, desc="sample", unit="house", disable=not progress)
     k = 0
     while len(houses) + len(invalid) < n:
         b = min(batch, n - len(houses) - len(invalid))
         g = torch.Generator(device=device).manual_seed(int(np.random.SeedSequence([seed, k]).generate_state(1)[0]))
-        decoded, lengths = draw(b, g)
+        first = len(houses) + len(invalid)
+        decoded, lengths = draw(b, g, None if cond_values is None else cond_values[first: first + b])
         for i, d in enumerate(decoded):
             index = len(houses) + len(invalid)
+            cond = {} if cond_dicts is None else {"condition": cond_dicts[index]}
             if d.house is None:
-                invalid.append({"index": index, "batch": k, "row": i, "segments": int(lengths[i]), "reason": d.problem})
+                invalid.append({"index": index, "batch": k, "row": i, "segments": int(lengths[i]), "reason": d.problem,
+                                **cond})
             else:
+                if cond_dicts is not None:
+                    written_conditions.append(cond_dicts[index])
                 files.append(f"{index:05d}.npz")
                 write_official_file(out / files[-1], d.house.vertices, d.house.lines)
                 houses.append(d.house)
@@ -274,6 +331,7 @@ def sample_houses(
         split=ck.get("split", "train"), seed=seed, temperature=temperature, top_k=top_k, batch=batch,
         prefix=str(prefix) if prefix is not None else None, keep=keep if prefix is not None else None,
         requested=n, files=files, invalid=invalid, model=model, extra=extra,
+        **({"conditions": written_conditions} if cond_dicts is not None else {}),
     )
     write_samples_manifest(out, manifest)
     return SampleReport(out, len(houses), invalid, time.perf_counter() - t0)

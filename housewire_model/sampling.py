@@ -5,6 +5,13 @@ Each step masks the end token except at segment boundaries, keeps the top-k
 logits, divides by the temperature and draws with the Gumbel-max trick from a
 seeded ``torch.Generator``; so the same weights and seed give the same tokens
 with and without the cache. Temperature 0 is the argmax.
+
+A model with room-type tokens may start a segment with a marker (never
+inside one); the marker's segment is then four copies of it. A conditional
+model samples with classifier-free guidance: the next token's logits are
+``u + s (c - u)`` for the logits ``c`` given the condition and ``u`` given
+none, ``s`` the guidance (1: ``c`` alone, 0: ``u`` alone, each from one
+pass; otherwise both, in two states).
 """
 
 from __future__ import annotations
@@ -61,6 +68,8 @@ def sample_tokens(
     prefix: np.ndarray | None = None,
     cache: bool = True,
     device="cpu",
+    condition: torch.Tensor | None = None,
+    guidance: float = 1.0,
 ) -> list[np.ndarray]:
     """Sample ``batch`` token sequences.
 
@@ -77,6 +86,10 @@ def sample_tokens(
         Segments every sequence starts with (completion).
     cache : bool
         Use the key/value cache; False recomputes the whole prefix every step.
+    condition : (batch, A) int64, optional
+        A conditional model's condition per sequence (None: every slot free).
+    guidance : float
+        Classifier-free guidance scale (1: conditional, 0: unconditional).
 
     Returns
     -------
@@ -85,33 +98,64 @@ def sample_tokens(
     model.eval()
     end = model.end
     max_segments = model.cfg.max_segments if max_segments is None else min(max_segments, model.cfg.max_segments)
-    state = model.init_state(batch, device)
+    if condition is not None and not getattr(model, "conditional", False):
+        raise ValueError("a condition was given to a transformer that is not conditional")
+    if getattr(model, "conditional", False):
+        free = torch.zeros(batch, len(model.condition_sizes), dtype=torch.long, device=device)
+        cond = free if condition is None else torch.as_tensor(condition, dtype=torch.long, device=device)
+        if guidance == 0:
+            states = [model.init_state(batch, device, free)]
+        elif guidance == 1:
+            states = [model.init_state(batch, device, cond)]
+        else:
+            states = [model.init_state(batch, device, cond), model.init_state(batch, device, free)]
+    else:
+        states = [model.init_state(batch, device)]
+    state = states[0]
+
+    def logits_of():
+        out = [model.next_logits(st, cache=cache).float() for st in states]
+        return out[0] if len(out) == 1 else out[1] + guidance * (out[0] - out[1])
+
+    def push(tok):
+        for st in states:
+            model.push(st, tok, cache=cache)
+
+    markers = getattr(model, "markers", 0)
+    base = end + 1
     n_pre = 0
     if prefix is not None and len(prefix):
         pre = torch.as_tensor(np.asarray(prefix, np.int64), device=device).reshape(-1)
         n_pre = len(pre)
         for t in pre:
             if cache:  # a cached model may do its work for a position in next_logits: keep the protocol
-                model.next_logits(state, cache=True)
-            model.push(state, t.expand(batch).clone(), cache=cache)
+                for st in states:
+                    model.next_logits(st, cache=True)
+            push(t.expand(batch).clone())
     done = torch.zeros(batch, dtype=torch.bool, device=device)
     length = torch.full((batch,), max_segments, dtype=torch.long, device=device)
+    first = state.tokens[-(n_pre % TOKENS_PER_SEGMENT)] if n_pre % TOKENS_PER_SEGMENT else None
     for pos in range(n_pre, max_segments * TOKENS_PER_SEGMENT + 1):
         seg, j = divmod(pos, TOKENS_PER_SEGMENT)
-        logits = model.next_logits(state, cache=cache).float()
+        logits = logits_of()
         if j == 0 and seg == max_segments:
             tok = torch.full((batch,), end, dtype=torch.long, device=device)
         else:
             if seg < min_segments or j != 0:
                 logits[:, end] = float("-inf")
+            if markers and (j != 0 or seg + 1 == max_segments):  # a marker starts a segment, never the last one
+                logits[:, base:] = float("-inf")
             tok = choose(logits, temperature, top_k, generator)
+            if markers and j != 0:  # a marker's segment is four copies of it
+                tok = torch.where(first >= base, first, tok)
         if j == 0:
+            first = tok
             ended = (tok == end) & ~done
             length[ended] = seg
             done |= ended
         if bool(done.all()):
             break
-        model.push(state, tok.masked_fill(done | (tok == end), 0), cache=cache)
+        push(tok.masked_fill(done | (tok == end), 0))
     seqs = torch.stack(state.tokens, 1).reshape(batch, -1, TOKENS_PER_SEGMENT) if state.tokens else None
     out = []
     for b in range(batch):

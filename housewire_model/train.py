@@ -261,22 +261,65 @@ def _autoencoder_model(cfg: ModelConfig, state, loader, device, autoencoder) -> 
 def _transformer_model(cfg: ModelConfig, state, loader, device, autoencoder) -> _Model:
     import torch
 
+    from .conditioning import ConditionVocab, default_vocab, drop_condition, house_values
+    from .roomtokens import insert_markers
     from .transformer import build_transformer
 
+    tc = cfg.transformer
     ae_blob = state["autoencoder"] if state is not None else autoencoder
+    init = None if state is not None else ae_blob.pop("init", None)  # a transformer to start from (--init)
     _, ae = build_autoencoder(ae_blob, device)
     ae.requires_grad_(False)
+    vocab = table = None
+    if tc.conditional:
+        vocab = ConditionVocab.from_dict(state["condition_vocab"]) if state is not None else default_vocab()
+        table = torch.from_numpy(house_values(loader.houses, vocab)).to(device)  # each stored house's own condition
     torch.manual_seed(cfg.train_transformer.seed)  # after the frozen autoencoder: its init draws too
-    model = build_transformer(cfg.transformer, ae.cfg.codebook_size).to(device)
+    model = build_transformer(tc, ae.cfg.codebook_size, vocab.sizes if vocab else ()).to(device)
     if state is not None:
         model.load_state_dict(state["model"])
+    elif init is not None:
+        _extend_from(model, init)
 
     def step_fn(m, step):
         batch = loader.batch(step).to(device)
-        out = m(ae.tokens(batch), batch.mask)
+        tokens, mask = ae.tokens(batch), batch.mask
+        if tc.room_tokens:
+            tokens, mask = insert_markers(tokens, mask, batch.room_start, model.marker_base)
+        if table is None:
+            out = m(tokens, mask)
+        else:
+            idx = torch.tensor([i for _, i in loader.indices(step)], device=device)
+            out = m(tokens, mask, drop_condition(table[idx], vocab, tc.condition_dropout, tc.attribute_dropout))
         return out.loss, {"accuracy": out.accuracy}
 
-    return _Model(model, None, step_fn, lambda: {"autoencoder": ae_blob})
+    def extra():
+        return {"autoencoder": ae_blob, **({"condition_vocab": vocab.to_dict()} if vocab else {})}
+
+    return _Model(model, None, step_fn, extra)
+
+
+def _extend_from(model, state: dict[str, Any]) -> None:
+    """Start ``model`` from another transformer's weights (``hwire train
+    transformer --init``): tensors of the same shape are copied; the token
+    embedding and the output layer, grown by room-type markers, keep their
+    first rows from ``state`` and the new rows as initialized; what ``state``
+    lacks (the condition's embeddings) stays as initialized."""
+    import torch
+
+    own = model.state_dict()
+    with torch.no_grad():
+        for k, v in state.items():
+            if k not in own:
+                continue
+            v = v.to(own[k].dtype)
+            if v.shape == own[k].shape:
+                own[k].copy_(v)
+            elif v.dim() == own[k].dim() and v.shape[1:] == own[k].shape[1:] and v.shape[0] < own[k].shape[0]:
+                own[k][: v.shape[0]].copy_(v)
+            else:
+                raise UsageError(f"--init: {k} has shape {tuple(v.shape)}, this model's {tuple(own[k].shape)}; "
+                                 "the transformer must have the same sizes")
 
 
 def _vertex_model(cfg: ModelConfig, state, loader, device, carried) -> _Model:
@@ -325,7 +368,16 @@ def _training_set(cfg: ModelConfig, dataset: Path, split: str):
     from .data import load_training_houses
 
     if cfg.model != "polygen":
-        return load_training_houses(dataset, split, cfg.transformer.max_segments)
+        houses, skipped = load_training_houses(dataset, split, cfg.transformer.max_segments)
+        if cfg.transformer.room_tokens:  # the markers count against the sequence's length
+            from .roomtokens import marker_count
+
+            keep = [i for i in range(len(houses))
+                    if len(houses[i].lines) + marker_count(houses[i]) <= cfg.transformer.max_segments]
+            if len(keep) != len(houses):
+                skipped += len(houses) - len(keep)
+                houses = houses.select(keep)
+        return houses, skipped
     from .polygen.batch import fits
 
     houses, skipped = load_training_houses(dataset, split, cfg.polygen.max_segments)
@@ -336,15 +388,19 @@ def _training_set(cfg: ModelConfig, dataset: Path, split: str):
     return houses, skipped
 
 
-def _loader(cfg: ModelConfig, houses, tcfg: TrainConfig, rank: int, world: int):
+def _loader(cfg: ModelConfig, houses, tcfg: TrainConfig, rank: int, world: int, stage: str = ""):
     """The stage's batches: 3dwire trains on the stored order, the baselines on their own (``cfg.order``)."""
     import functools
 
-    from .data import HouseLoader
+    from .data import HouseLoader, collate
 
     augment = AugmentParams() if tcfg.augment else None
     if cfg.model == "3dwire":
-        return HouseLoader(houses, tcfg.batch_size, tcfg.seed, augment, rank, world, cfg.autoencoder.n_bins)
+        fn = None
+        if stage == "transformer" and cfg.transformer.room_tokens:
+            fn = functools.partial(collate, n_bins=cfg.autoencoder.n_bins, room_tokens=True)
+        return HouseLoader(houses, tcfg.batch_size, tcfg.seed, augment, rank, world, cfg.autoencoder.n_bins,
+                           collate_fn=fn)
     collate = None
     if cfg.model == "polygen":
         from .polygen.batch import polygen_collate
@@ -376,7 +432,7 @@ def _train_stage(name: str, dataset: str | Path, out: str | Path, cfg: ModelConf
         limit = cfg.polygen.max_segments if cfg.model == "polygen" else cfg.transformer.max_segments
         longer = f" ({skipped} longer than {limit} segments left out)" if skipped else ""
         raise UsageError(f"{dataset}: split {split!r} holds no houses to train on{longer}")
-    loader = _loader(cfg, houses, tcfg, rank, world)
+    loader = _loader(cfg, houses, tcfg, rank, world, name)
     built = _MODELS[name](cfg, state, loader, device, autoencoder)
 
     def payload():
@@ -425,14 +481,28 @@ def _first_stage(stage: str, out: str | Path, resume: bool, cfg: ModelConfig | N
     return (ModelConfig.from_dict(ck["config"]) if cfg is None else cfg), blob
 
 
-def train_transformer(dataset: str | Path, out: str | Path, cfg: ModelConfig | None, autoencoder: str | Path,
+def train_transformer(dataset: str | Path, out: str | Path, cfg: ModelConfig | None, autoencoder: str | Path | None,
                       resume: bool = False, device=None, stop_at: int | None = None, progress: bool = True,
-                      split: str = "train", steps: int | None = None) -> StageResult:
+                      split: str = "train", steps: int | None = None, init: str | Path | None = None) -> StageResult:
     """Train the transformer on the tokens of the frozen EMA autoencoder
     ``autoencoder`` (a checkpoint) into ``out/transformer/``. ``cfg`` None
     takes the autoencoder checkpoint's config. ``stop_at``, ``resume`` and
     ``steps`` as for :func:`train_autoencoder`; ``metrics.json`` holds the
-    last logged loss and token accuracy."""
+    last logged loss and token accuracy.
+
+    ``init``, a transformer checkpoint, instead of ``autoencoder``: its frozen
+    autoencoder, and its transformer's weights to start from (extended by
+    room-type markers and a condition where ``cfg`` asks for them; the sizes
+    must be the same). ``cfg`` None then takes that checkpoint's config."""
+    if init is not None and not (resume and (Path(out) / "transformer" / "last.pt").exists()):
+        ck = load_checkpoint(init, kind="transformer")
+        cfg = ModelConfig.from_dict(ck["config"]) if cfg is None else cfg
+        blob = {**ck["autoencoder"], "init": {k: v.float() if v.is_floating_point() else v
+                                              for k, v in ck["model"].items()}, "from": str(Path(init).resolve())}
+        blob["state"] = {k: v.float() if v.is_floating_point() else v for k, v in blob["state"].items()}
+        return _train_stage("transformer", dataset, out, cfg, blob, resume, device, stop_at, progress, split, steps)
+    if autoencoder is None and not (resume and (Path(out) / "transformer" / "last.pt").exists()):
+        raise UsageError("train_transformer: give an autoencoder checkpoint, or a transformer to start from (init)")
     cfg, blob = _first_stage("transformer", out, resume, cfg, autoencoder, "autoencoder", "ema")
     return _train_stage("transformer", dataset, out, cfg, blob, resume, device, stop_at, progress, split, steps)
 

@@ -16,6 +16,17 @@ absolute position.
 ``coarse_to_fine = False`` (the ablation) is one flat causal decoder over the
 token sequence, with the same embeddings.
 
+Options of the coarse-to-fine model (docs/model.md, "Conditional generation"):
+
+* ``room_tokens``: the vocabulary gains 14 room-type markers after the end
+  token (:mod:`~housewire_model.roomtokens`);
+* ``conditional``: a condition, one integer per attribute slot (0: free),
+  becomes learned prefix embeddings in front of the coarse sequence; the
+  coarse output at the last prefix position takes the place of the start
+  vector, so the fine stage of segment 0 reads the condition too. With every
+  slot free the model is unconditional: classifier-free guidance mixes the
+  two (:func:`~housewire_model.sampling.sample_tokens`).
+
 Both expose the step API the sampler drives (:meth:`init_state`,
 :meth:`next_logits`, :meth:`push`), with and without a key/value cache.
 """
@@ -53,6 +64,7 @@ class StepState:
     prev: torch.Tensor | None = None  # (B, dim) coarse output of the last complete segment
     group: list[torch.Tensor] = field(default_factory=list)  # embeddings (B, dim) of the current group
     window: list[torch.Tensor] = field(default_factory=list)  # embeddings (B, 4, dim) of the last complete segments
+    prefix: torch.Tensor | None = None  # (B, P, dim) the condition's embeddings (conditional models)
 
 
 def _gateloops(n: int, dim: int) -> nn.ModuleList:
@@ -98,14 +110,30 @@ class CoarseToFineTransformer(nn.Module):
     ----------
     cfg : TransformerConfig
     codebook_size : int
-        Tokens ``0 .. codebook_size - 1`` are codes; ``codebook_size`` is the end token.
+        Tokens ``0 .. codebook_size - 1`` are codes; ``codebook_size`` is the end token;
+        with ``cfg.room_tokens`` the room-type markers follow it.
+    condition_sizes : tuple of int
+        With ``cfg.conditional``: per attribute slot, how many values it takes
+        besides 0 (free).
     """
 
-    def __init__(self, cfg: TransformerConfig, codebook_size: int):
+    def __init__(self, cfg: TransformerConfig, codebook_size: int, condition_sizes: tuple[int, ...] = ()):
         super().__init__()
+        from .roomtokens import N_MARKERS
+
         self.cfg = cfg
         self.end = codebook_size
-        self.vocab = codebook_size + 1
+        self.marker_base = codebook_size + 1
+        self.markers = N_MARKERS if cfg.room_tokens else 0
+        self.vocab = codebook_size + 1 + self.markers
+        self.conditional = bool(cfg.conditional)
+        self.condition_sizes = tuple(int(n) for n in condition_sizes)
+        if self.conditional:
+            if not self.condition_sizes:
+                raise ValueError("a conditional transformer needs its condition's slot sizes")
+            offsets = torch.tensor([0, *[n + 1 for n in self.condition_sizes[:-1]]]).cumsum(0)
+            self.register_buffer("_cond_offsets", offsets, persistent=False)
+            self.condition = nn.Embedding(sum(n + 1 for n in self.condition_sizes), cfg.dim)
         d = cfg.dim
         self.embed = _Embeddings(cfg, self.vocab)
         self.to_coarse = nn.Linear(TOKENS_PER_SEGMENT * d, d)
@@ -127,9 +155,17 @@ class CoarseToFineTransformer(nn.Module):
         pos = torch.arange(offset, offset + S, device=emb.device)
         return self.to_coarse(emb.flatten(-2)) + self.embed.position(pos)
 
-    def coarse_stage(self, emb: torch.Tensor) -> torch.Tensor:
-        """Coarse outputs (B, S, dim) of segments (B, S, 4, dim), no cache."""
+    def condition_prefix(self, condition: torch.Tensor) -> torch.Tensor:
+        """Condition values (B, A) int64 (0 free) to prefix embeddings (B, A, dim)."""
+        if condition.shape[-1] != len(self.condition_sizes):
+            raise ValueError(f"a condition of {condition.shape[-1]} slots; the model takes {len(self.condition_sizes)}")
+        return self.condition(condition + self._cond_offsets)
+
+    def coarse_stage(self, emb: torch.Tensor, prefix: torch.Tensor | None = None) -> torch.Tensor:
+        """Coarse outputs (B, P + S, dim) of a prefix (B, P, dim) and segments (B, S, 4, dim), no cache."""
         x = self._coarse_inputs(emb)
+        if prefix is not None:
+            x = torch.cat([prefix, x], dim=1)
         for gl in self.coarse_gateloops:
             x = gl(x) + x
         return self.coarse(x)
@@ -156,16 +192,25 @@ class CoarseToFineTransformer(nn.Module):
 
     # ------------------------------------------------------------------ training
 
-    def forward(self, tokens: torch.Tensor, mask: torch.Tensor) -> SequenceLoss:
+    def forward(self, tokens: torch.Tensor, mask: torch.Tensor, condition: torch.Tensor | None = None) -> SequenceLoss:
         """Cross-entropy of tokens (B, S, 4) with real segments ``mask`` (B, S)
-        (each row's real segments first), end token included."""
+        (each row's real segments first), end token included; ``condition``
+        (B, A) int64 for a conditional model (None: every slot free)."""
         B, S, _ = tokens.shape
         _check_length(S, self.cfg)
         d = self.cfg.dim
         tok = tokens.masked_fill(~mask[..., None], 0)
         emb = self.embed.segments(tok)  # (B, S, 4, d)
-        c = self.coarse_stage(emb)
-        prev = torch.cat([self.start.expand(B, 1, d), c], dim=1)  # (B, S + 1, d)
+        if self.conditional:
+            if condition is None:
+                condition = torch.zeros(B, len(self.condition_sizes), dtype=torch.long, device=tokens.device)
+            P = condition.shape[1]
+            prev = self.coarse_stage(emb, self.condition_prefix(condition))[:, P - 1:]  # (B, S + 1, d)
+        else:
+            if condition is not None:
+                raise ValueError("this transformer is not conditional")
+            c = self.coarse_stage(emb)
+            prev = torch.cat([self.start.expand(B, 1, d), c], dim=1)  # (B, S + 1, d)
         emb_pad = torch.cat([emb, emb.new_zeros(B, 1, TOKENS_PER_SEGMENT, d)], dim=1)
         groups = torch.cat([prev[:, :, None], emb_pad[:, :, : TOKENS_PER_SEGMENT - 1]], dim=2)
         context = None
@@ -179,8 +224,20 @@ class CoarseToFineTransformer(nn.Module):
 
     # ------------------------------------------------------------------ sampling
 
-    def init_state(self, batch: int, device) -> StepState:
-        return StepState(prev=self.start.expand(batch, -1))
+    def init_state(self, batch: int, device, condition: torch.Tensor | None = None) -> StepState:
+        """The state before the first token; a conditional model runs its
+        prefix (``condition`` (B, A), None: every slot free) through the
+        coarse stage here, filling the cache."""
+        if not self.conditional:
+            if condition is not None:
+                raise ValueError("this transformer is not conditional")
+            return StepState(prev=self.start.expand(batch, -1))
+        if condition is None:
+            condition = torch.zeros(batch, len(self.condition_sizes), dtype=torch.long, device=device)
+        state = StepState()
+        state.prefix = self.condition_prefix(condition.to(device))
+        state.prev = _cached_step(self.coarse_gateloops, self.coarse, state, state.prefix)
+        return state
 
     def next_logits(self, state: StepState, cache: bool = True) -> torch.Tensor:
         """Logits (B, vocab) of the next token."""
@@ -194,8 +251,10 @@ class CoarseToFineTransformer(nn.Module):
             if S:
                 seq = torch.stack(state.tokens[: S * TOKENS_PER_SEGMENT], 1).reshape(B, S, TOKENS_PER_SEGMENT)
                 emb = self.embed.segments(seq)
-                prev = self.coarse_stage(emb)[:, -1]
+                prev = self.coarse_stage(emb, state.prefix)[:, -1]
                 window = list(emb[:, max(0, S - self.window):].unbind(1)) if self.window else []
+            elif state.prefix is not None:
+                prev = self.coarse_stage(state.prefix.new_zeros(B, 0, TOKENS_PER_SEGMENT, d), state.prefix)[:, -1]
             else:
                 prev = self.start.expand(B, -1)
             group = [self.embed.tokens(t, j) for j, t in enumerate(state.tokens[S * TOKENS_PER_SEGMENT:])]
@@ -230,8 +289,13 @@ class FlatTransformer(nn.Module):
     """The ablation without coarse-to-fine: one causal decoder over
     ``[start, t_0, ..., t_{4S-1}]`` predicting ``[t_0, ..., t_{4S-1}, end]``."""
 
+    markers = 0  # no room-type tokens
+    conditional = False
+
     def __init__(self, cfg: TransformerConfig, codebook_size: int):
         super().__init__()
+        if cfg.room_tokens or cfg.conditional:
+            raise ValueError("the flat ablation takes no room-type tokens and no condition (coarse-to-fine only)")
         self.cfg = cfg
         self.end = codebook_size
         self.vocab = codebook_size + 1
@@ -268,7 +332,9 @@ class FlatTransformer(nn.Module):
         target = target.reshape(B, -1)[:, : S * TOKENS_PER_SEGMENT + 1]
         return _loss(logits, target)
 
-    def init_state(self, batch: int, device) -> StepState:
+    def init_state(self, batch: int, device, condition: torch.Tensor | None = None) -> StepState:
+        if condition is not None:
+            raise ValueError("the flat ablation is not conditional")
         start = self.start.expand(batch, -1)
         return StepState(prev=start, group=[start])
 
@@ -332,6 +398,9 @@ def _loss(logits: torch.Tensor, target: torch.Tensor) -> SequenceLoss:
     return SequenceLoss(loss, acc)
 
 
-def build_transformer(cfg: TransformerConfig, codebook_size: int) -> nn.Module:
-    """The configured transformer (coarse-to-fine, or flat for the ablation)."""
-    return (CoarseToFineTransformer if cfg.coarse_to_fine else FlatTransformer)(cfg, codebook_size)
+def build_transformer(cfg: TransformerConfig, codebook_size: int, condition_sizes: tuple[int, ...] = ()) -> nn.Module:
+    """The configured transformer (coarse-to-fine, or flat for the ablation);
+    ``condition_sizes`` for a conditional one (:class:`CoarseToFineTransformer`)."""
+    if not cfg.coarse_to_fine:
+        return FlatTransformer(cfg, codebook_size)
+    return CoarseToFineTransformer(cfg, codebook_size, condition_sizes)

@@ -70,9 +70,10 @@ def test_every_import_names_a_module_of_the_project():
     assert unknown == []
 
 
-def test_the_model_reads_only_the_format_and_augmentation():
+def test_the_model_reads_only_the_format_augmentation_and_conditions():
     def ok(t):
-        return not t.startswith("housewire_data") or t.startswith(("housewire_data.format", "housewire_data.augment"))
+        return not t.startswith("housewire_data") or t.startswith(
+            ("housewire_data.format", "housewire_data.augment", "housewire_data.condition"))
 
     assert _violations("housewire_model", ok) == []
 

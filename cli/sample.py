@@ -1,0 +1,84 @@
+"""``hwire sample``: houses from a checkpoint, for a condition where the
+checkpoint is conditional; a thin command over
+:func:`housewire_model.generate.sample_houses`."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from .model import DEFAULT_RUNS
+from .progress import show_progress
+
+__all__ = ["sample_cmd"]
+
+
+@click.command("sample")
+@click.option("--checkpoint", type=click.Path(path_type=Path), default=DEFAULT_RUNS / "tiny" / "transformer" / "last.pt",
+              show_default=True, help="A run directory (its last stage's last.pt) or a final-stage checkpoint "
+              "(transformer or segment: it carries its first stage).")
+@click.option("-n", "count", type=click.IntRange(min=1), default=16, show_default=True, help="How many houses.")
+@click.option("-o", "--out", type=click.Path(path_type=Path), default=Path("samples"), show_default=True)
+@click.option("--temperature", type=click.FloatRange(min=0.0), default=1.0, show_default=True, help="0 is the argmax.")
+@click.option("--top-k", type=click.IntRange(min=1), default=None,
+              help="Keep the K likeliest tokens (default: 10 % of the vocabulary; not polygen).")
+@click.option("--top-p", type=click.FloatRange(min=0.0, max=1.0, min_open=True), default=None,
+              help="polygen: nucleus sampling (default: the config's, 0.9 as PolyGen).")
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--batch", type=click.IntRange(min=1), default=16, show_default=True, help="Sequences sampled together.")
+@click.option("--device", default=None, help="cpu, cuda ... (default: cuda when available).")
+@click.option("--max-segments", type=click.IntRange(min=1), default=None, help="Stop a house at this many segments.")
+@click.option("--prefix", type=click.Path(path_type=Path), default=None, help="Complete this house (a .npz of one house).")
+@click.option("--keep", default="exterior", show_default=True, help="With --prefix: 'exterior' or a number of segments to keep.")
+@click.option("--no-cache", is_flag=True, help="Recompute the whole prefix at every step (slow; for comparison).")
+@click.option("--overwrite", is_flag=True, help="Replace the samples already in OUT.")
+@click.option("--condition", "condition", default=None, metavar="TEXT",
+              help='One condition for every sample, e.g. "three bedrooms, two bathrooms and a gable roof".')
+@click.option("--condition-file", type=click.Path(path_type=Path), default=None,
+              help="One condition per sample: JSON lines (a condition's JSON, or a string in the language).")
+@click.option("--guidance", type=float, default=1.0, show_default=True,
+              help="Classifier-free guidance: 1 conditional, 0 unconditional, above 1 stronger.")
+@click.option("--dry-run", is_flag=True, help="Print the parsed condition(s) as JSON and exit (no checkpoint needed).")
+@click.option("--quiet", "-q", is_flag=True)
+def sample_cmd(checkpoint, count, out, temperature, top_k, top_p, seed, batch, device, max_segments, prefix, keep,
+               no_cache, overwrite, condition, condition_file, guidance, dry_run, quiet):
+    """Sample houses into OUT: published-layout files, a format v1 copy in
+    OUT/v1, and OUT/manifest.json (read by ``hwire bench OUT``)."""
+    from housewire_model.generate import sample_houses
+
+    conditions = _read_conditions(condition, condition_file, dry_run)
+    if dry_run:
+        return
+    r = sample_houses(checkpoint, count, out, temperature=temperature, top_k=top_k, seed=seed, batch=batch,
+                      device=device, prefix=prefix, keep=keep, max_segments=max_segments, cache=not no_cache,
+                      progress=show_progress(quiet), overwrite=overwrite, top_p=top_p, conditions=conditions,
+                      guidance=guidance)
+    click.echo(f"wrote {r.written} houses to {out} in {r.seconds:.1f} s"
+               + (f"; {len(r.invalid)} sequences decoded to no valid house (listed in {out}/manifest.json)" if r.invalid else ""))
+
+
+def _read_conditions(text, path, dry_run: bool):
+    """The conditions of --condition or --condition-file (None for neither); with ``dry_run`` printed as JSON."""
+    import json
+
+    from housewire_data.format.errors import UsageError
+
+    if text is not None and path is not None:
+        raise UsageError("give --condition or --condition-file, not both")
+    if text is None and path is None:
+        if dry_run:
+            raise UsageError("--dry-run prints the parsed condition: give --condition TEXT or --condition-file FILE")
+        return None
+    if text is not None:
+        from housewire_data.condition import parse_condition
+
+        conditions = [parse_condition(text)]
+    else:
+        from housewire_model.conditioning import read_condition_file
+
+        conditions = read_condition_file(path)
+    if dry_run:
+        for c in conditions:
+            click.echo(json.dumps(c.to_dict()))
+    return conditions
