@@ -1,0 +1,199 @@
+"""Room-type tokens and the conditional transformer: markers round-trip and
+decode to typed rooms; the step API equals the training forward with a
+condition; guidance 0 is the unconditional path; the cache changes nothing;
+a tiny conditional model trained on 16 houses of distinct room programs
+gives, at temperature 0.1, the program it is asked for."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from housewire_data.condition import Condition, check_condition, house_condition
+from housewire_data.format.dataset import read_dataset
+from housewire_model.conditioning import ConditionVocab, default_vocab, drop_condition, house_values
+from housewire_model.config import preset
+from housewire_model.decode import segments_to_house
+from housewire_model.roomtokens import insert_markers, room_starts, split_markers
+from housewire_model.sampling import sample_tokens
+from housewire_model.transformer import TOKENS_PER_SEGMENT, build_transformer
+
+K = 64
+
+
+def _model(fine_context: int = 3):
+    cfg = preset("small").transformer
+    cfg.fine_context, cfg.conditional, cfg.room_tokens = fine_context, True, True
+    torch.manual_seed(0)
+    m = build_transformer(cfg, K, default_vocab().sizes).eval()
+    with torch.no_grad():
+        m.fine_position.normal_()
+        m.to_logits.bias[m.marker_base:] += 2.0  # markers likely enough to be drawn
+    return m
+
+
+def _condition(n: int = 2) -> torch.Tensor:
+    v = default_vocab()
+    rows = [Condition({"bedroom": 3, "bathroom": 2}, roof="gable"), Condition({"kitchen": 1}, footprint="large")]
+    return torch.from_numpy(np.stack([v.encode(rows[i % 2]) for i in range(n)]))
+
+
+def test_markers_round_trip_and_decode_to_typed_rooms(tiny_dataset):
+    hs = read_dataset(tiny_dataset, "train")
+    h = hs[0]
+    starts = room_starts(h)
+    rooms = np.flatnonzero(h.room_type >= 0)
+    assert np.count_nonzero(starts >= 0) == len(rooms) > 0
+    L = len(h.lines)
+    tokens = torch.arange(L * 4).reshape(1, L, 4) % K
+    seq, mask = insert_markers(tokens, torch.ones(1, L, dtype=torch.bool), torch.from_numpy(starts)[None], K + 1)
+    assert seq.shape == (1, L + len(rooms), 4) and bool(mask.all())
+    codes, types = split_markers(seq[0].numpy(), K + 1)
+    assert np.array_equal(codes, tokens[0].numpy())
+    # every segment of a room component carries its room's type; the exterior comes before any marker
+    expect = np.where(h.semantic == 1, h.room_type[h.component], -2)
+    assert np.array_equal(types[h.semantic != 2], expect[h.semantic != 2])
+    coords = h.vertices[h.lines].reshape(-1, 6)
+    d = segments_to_house(coords, "semantic", types)
+    assert d.problem is None
+    assert np.array_equal(d.house.room_type, h.room_type)
+    assert house_condition(d.house).rooms == house_condition(h).rooms
+
+
+def test_insert_markers_pads_rows_of_different_lengths():
+    tokens = torch.arange(2 * 3 * 4).reshape(2, 3, 4)
+    mask = torch.tensor([[True, True, True], [True, False, False]])
+    starts = torch.tensor([[-1, 4, 0], [2, -1, -1]])
+    seq, m = insert_markers(tokens, mask, starts, 100)
+    assert m.tolist() == [[True] * 5, [True, True, False, False, False]]
+    assert seq[0, :, 0].tolist() == [0, 104, 4, 100, 8]
+    assert seq[1, :, 0].tolist() == [102, 12, 0, 0, 0]
+    assert (seq[0, 1] == 104).all()
+
+
+@pytest.mark.parametrize("cache", [True, False])
+def test_conditional_step_logits_equal_the_training_forward(cache):
+    m = _model()
+    tokens = torch.randint(0, K, (2, 5, TOKENS_PER_SEGMENT), generator=torch.Generator().manual_seed(1))
+    cond = _condition()
+    seen = {}
+    hook = m.to_logits.register_forward_hook(lambda mod, i, o: seen.setdefault("x", o))
+    with torch.no_grad():
+        m(tokens, torch.ones(2, 5, dtype=torch.bool), cond)
+        hook.remove()
+        teacher = seen["x"].reshape(2, 6, TOKENS_PER_SEGMENT, -1).reshape(2, 24, -1)[:, :21]
+        state = m.init_state(2, "cpu", cond)
+        flat = tokens.reshape(2, -1)
+        for p in range(21):
+            step = m.next_logits(state, cache=cache)
+            t = teacher[:, p].clone()
+            if p % TOKENS_PER_SEGMENT:
+                t[:, m.end] = float("-inf")
+            finite = torch.isfinite(t)
+            assert torch.equal(finite, torch.isfinite(step))
+            assert torch.allclose(step[finite], t[finite], atol=1e-4), p
+            if p < 20:
+                m.push(state, flat[:, p], cache=cache)
+    # the condition matters: another one gives other logits
+    with torch.no_grad():
+        other = m.next_logits(m.init_state(2, "cpu", cond.flip(0)), cache=cache)
+        first = m.next_logits(m.init_state(2, "cpu", cond), cache=cache)
+    assert not torch.allclose(other, first)
+
+
+def _sample(m, guidance, cache=True, condition=None, seed=7):
+    g = torch.Generator().manual_seed(seed)
+    return sample_tokens(m, 2, g, temperature=1.0, top_k=20, max_segments=24, min_segments=12, cache=cache,
+                         condition=condition, guidance=guidance)
+
+
+def test_guidance_zero_is_the_unconditional_path():
+    m = _model()
+    cond = _condition()
+    unconditional = _sample(m, 1.0, condition=None)
+    assert all(np.array_equal(a, b) for a, b in zip(_sample(m, 0.0, condition=cond), unconditional))
+    # ... and the condition does change what guidance 1 draws
+    assert not all(np.array_equal(a, b) for a, b in zip(_sample(m, 1.0, condition=cond), unconditional))
+
+
+@pytest.mark.parametrize("guidance", [1.0, 3.0])
+def test_conditional_sampling_with_and_without_the_cache_gives_identical_tokens(guidance):
+    m = _model()
+    cond = _condition()
+    a, b = _sample(m, guidance, True, cond), _sample(m, guidance, False, cond)
+    assert all(np.array_equal(x, y) for x, y in zip(a, b))
+    markers = np.concatenate(a)[:, 0] >= m.marker_base
+    assert markers.any()  # the test exercises markers: four copies each, never inside a segment
+    rows = np.concatenate(a)
+    assert (rows[markers] == rows[markers][:, :1]).all()
+    assert (rows[~markers] < m.end).all()
+
+
+def test_condition_dropout_frees_whole_conditions_attributes_and_classes():
+    v = default_vocab()
+    values = torch.from_numpy(np.tile(v.encode(Condition({c: 1 for c in v.room_classes}, "hip", "small")), (4000, 1)))
+    torch.manual_seed(0)
+    out = drop_condition(values, v, 0.1, 0.2)
+    R = len(v.room_classes)
+    assert ((out == 0) | (out == values)).all()
+    whole = (out == 0).all(1).float().mean().item()
+    assert 0.08 < whole < 0.13  # 0.1 whole, plus rooms, roof and footprint dropped together (0.9 * 0.2^3 ~ 0.007)
+    roof_free = (out[:, R] == 0).float().mean().item()
+    assert abs(roof_free - (0.1 + 0.9 * 0.2)) < 0.03
+    some = ((out[:, :R] == 0).any(1) & (out[:, :R] != 0).any(1)).float().mean().item()
+    assert some > 0.3  # thinning: partial room programs, as a user writes them
+    assert ConditionVocab.from_dict(v.to_dict()) == v
+
+
+# ---------------------------------------------------------------- a trained conditional model
+
+
+@pytest.fixture(scope="session")
+def distinct_programs(tiny_dataset, tmp_path_factory):
+    """16 houses of 16 distinct room programs: tiny_dataset's train and test
+    houses, the first of each program (13 train houses, 3 test houses)."""
+    from housewire_data.format.dataset import write_dataset
+    from housewire_data.format.house import HouseSet
+
+    houses = [h for split in ("train", "test") for hs in [read_dataset(tiny_dataset, split)]
+              for h in (hs[i] for i in range(len(hs)))]
+    first: dict = {}
+    for h in houses:
+        first.setdefault(tuple(sorted(house_condition(h).rooms.items())), h)
+    assert len(first) == 16
+    out = tmp_path_factory.mktemp("programs") / "dataset"
+    write_dataset(out, {"train": HouseSet.from_houses(list(first.values()), "semantic")})
+    return out
+
+
+@pytest.fixture(scope="session")
+def conditional_run(trained_run, distinct_programs, tmp_path_factory):
+    """A conditional transformer on the session's memorizing autoencoder (tests/model/conftest.py)."""
+    from housewire_model.train import train_transformer
+    from tests.helpers import overfit_config
+
+    cfg = overfit_config(250, 250)
+    cfg.transformer.conditional = cfg.transformer.room_tokens = True
+    out = tmp_path_factory.mktemp("condrun") / "run"
+    train_transformer(distinct_programs, out, cfg, trained_run / "autoencoder" / "last.pt", device="cpu",
+                      progress=False)
+    return out
+
+
+def test_a_conditional_model_gives_the_program_it_is_asked_for(conditional_run, distinct_programs):
+    from housewire_model.checkpoint import build_models, load_checkpoint
+    from housewire_model.generate import decode_sequences
+
+    ck = load_checkpoint(conditional_run / "transformer" / "last.pt")
+    vocab = ConditionVocab.from_dict(ck["condition_vocab"])
+    _, ae, tf = build_models(ck)
+    hs = read_dataset(distinct_programs, "train")
+    conditions = [house_condition(hs[i]) for i in range(len(hs))]
+    assert len({tuple(c.rooms.items()) for c in conditions}) == 16
+    values = torch.from_numpy(house_values(hs, vocab))
+    seqs = sample_tokens(tf, 16, torch.Generator().manual_seed(0), temperature=0.1, top_k=None, condition=values)
+    decoded = decode_sequences(ae, seqs, marker_base=tf.marker_base)
+    ok = [d.house is not None and check_condition(d.house, Condition(c.rooms))["rooms"]
+          for d, c in zip(decoded, conditions)]
+    assert sum(ok) >= 0.9 * 16, ok
