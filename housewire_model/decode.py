@@ -32,7 +32,8 @@ class Decoded:
     repeated: int = 0  # segments dropped as repeats of an earlier one
 
 
-def segments_to_house(coords: np.ndarray, order: str = "semantic", room_types: np.ndarray | None = None) -> Decoded:
+def segments_to_house(coords: np.ndarray, order: str = "semantic", room_types: np.ndarray | None = None,
+                      sections: np.ndarray | None = None) -> Decoded:
     """A house from segment endpoint coordinates.
 
     Parameters
@@ -45,6 +46,10 @@ def segments_to_house(coords: np.ndarray, order: str = "semantic", room_types: n
         Per segment, the room type of the marker before it
         (:func:`~housewire_model.roomtokens.split_markers`; -1 unknown, -2
         none): a room component takes the value at its first segment.
+    sections : (S,) int, optional
+        Per segment, which marker it follows: only the first room component
+        to start after a marker takes its type (the others are fragments,
+        of unknown type).
 
     Examples
     --------
@@ -84,8 +89,15 @@ def segments_to_house(coords: np.ndarray, order: str = "semantic", room_types: n
         sem_of[-1] = SEMANTIC_ROOF
     types = np.full(C, -1, np.int16)
     if room_types is not None and C > 2:
-        t = np.asarray(room_types, np.int64)[source[first_seg[np.argsort(rank)]]]  # at each component's first segment
-        types[1:-1] = np.maximum(t[1:-1], -1)
+        at = source[first_seg[np.argsort(rank)]]  # each component's first segment in the sequence
+        t = np.maximum(np.asarray(room_types, np.int64)[at], -1)
+        if sections is not None:
+            sec = np.asarray(sections, np.int64)[at]
+            _, once = np.unique(sec[1:-1], return_index=True)
+            keep = np.zeros(C - 2, bool)
+            keep[once] = True
+            t[1:-1] = np.where(keep & (sec[1:-1] >= 0), t[1:-1], -1)
+        types[1:-1] = t[1:-1]
     house = House.make(verts, lines, sem_of[comp], comp, types)
     house = apply_order(house, order)
     problems = check_geometry(house.vertices, house.lines.astype(np.int64))

@@ -94,9 +94,9 @@ def decode_sequences(ae, sequences: list[np.ndarray], order: str = "semantic", d
 
     out = []
     for seq in sequences:
-        types = None
+        types = sections = None
         if marker_base is not None:
-            seq, types = split_markers(seq, marker_base)
+            seq, types, sections = split_markers(seq, marker_base)
         if len(seq) == 0:
             out.append(Decoded(None, "the sequence ended before its first segment"))
             continue
@@ -105,7 +105,7 @@ def decode_sequences(ae, sequences: list[np.ndarray], order: str = "semantic", d
         bins = ae.decode_tokens(tokens, mask)[0].cpu().numpy()
         if merge == "code":
             bins = unify_by_code(seq, bins)
-        out.append(segments_to_house(dequantize(bins, ae.cfg.n_bins), order, types))
+        out.append(segments_to_house(dequantize(bins, ae.cfg.n_bins), order, types, sections))
     return out
 
 

@@ -7,8 +7,10 @@ tokens are all ``marker_base + t``: ``t`` the room's RPLAN type
 roof (last) get no marker. A sampled sequence is split back into its code
 segments and, per segment, the type of the marker before it
 (:func:`split_markers`), which :func:`~housewire_model.decode.segments_to_house`
-gives to the room component that starts there: decoded samples carry
-``room_type``, so a room program can be checked.
+gives to the room component that starts there (one marker, one room: a
+second component starting after the same marker, a fragment, stays of
+unknown type): decoded samples carry ``room_type``, so a room program can
+be checked.
 
 Markers sit in the vocabulary after the end token: codes ``0 .. K - 1``,
 the end token ``K``, markers ``K + 1 .. K + 14``.
@@ -102,7 +104,7 @@ def insert_markers(tokens: "torch.Tensor", mask: "torch.Tensor", starts: "torch.
     return out[:, :S2].masked_fill(~new_mask[..., None], 0), new_mask
 
 
-def split_markers(seq: np.ndarray, marker_base: int) -> tuple[np.ndarray, np.ndarray]:
+def split_markers(seq: np.ndarray, marker_base: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """A sampled sequence to its code segments and each one's room type.
 
     Parameters
@@ -118,6 +120,8 @@ def split_markers(seq: np.ndarray, marker_base: int) -> tuple[np.ndarray, np.nda
     room_type : (S',) int16
         The room type of the marker last seen before each segment (-1 where
         that marker is "unknown"), -2 before the first marker.
+    section : (S',) int64
+        Which marker that is (0, 1, ... in sequence order; -1 before the first).
     """
     seq = np.asarray(seq, np.int64).reshape(-1, 4)
     is_marker = seq[:, 0] >= marker_base
@@ -127,5 +131,7 @@ def split_markers(seq: np.ndarray, marker_base: int) -> tuple[np.ndarray, np.nda
     # the last marker at or before each row: a running "latest index"
     idx = np.where(is_marker, np.arange(len(seq)), -1)
     latest = np.maximum.accumulate(idx) if len(seq) else idx
-    section = np.where(latest >= 0, current[np.maximum(latest, 0)], -2)
-    return seq[~is_marker], section[~is_marker].astype(np.int16)
+    types = np.where(latest >= 0, current[np.maximum(latest, 0)], -2)
+    ordinal = np.cumsum(is_marker) - 1  # the marker's number, at and after it
+    section = np.where(latest >= 0, ordinal, -1)
+    return seq[~is_marker], types[~is_marker].astype(np.int16), section[~is_marker].astype(np.int64)

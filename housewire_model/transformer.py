@@ -206,6 +206,7 @@ class CoarseToFineTransformer(nn.Module):
                 condition = torch.zeros(B, len(self.condition_sizes), dtype=torch.long, device=tokens.device)
             P = condition.shape[1]
             prev = self.coarse_stage(emb, self.condition_prefix(condition))[:, P - 1:]  # (B, S + 1, d)
+            prev = prev + 0.0 * self.start  # unused here, but DDP wants every parameter in the graph
         else:
             if condition is not None:
                 raise ValueError("this transformer is not conditional")

@@ -49,16 +49,24 @@ def test_markers_round_trip_and_decode_to_typed_rooms(tiny_dataset):
     tokens = torch.arange(L * 4).reshape(1, L, 4) % K
     seq, mask = insert_markers(tokens, torch.ones(1, L, dtype=torch.bool), torch.from_numpy(starts)[None], K + 1)
     assert seq.shape == (1, L + len(rooms), 4) and bool(mask.all())
-    codes, types = split_markers(seq[0].numpy(), K + 1)
+    codes, types, sections = split_markers(seq[0].numpy(), K + 1)
     assert np.array_equal(codes, tokens[0].numpy())
+    assert np.array_equal(sections[starts >= 0], np.arange(len(rooms)))
     # every segment of a room component carries its room's type; the exterior comes before any marker
     expect = np.where(h.semantic == 1, h.room_type[h.component], -2)
     assert np.array_equal(types[h.semantic != 2], expect[h.semantic != 2])
     coords = h.vertices[h.lines].reshape(-1, 6)
-    d = segments_to_house(coords, "semantic", types)
+    d = segments_to_house(coords, "semantic", types, sections)
     assert d.problem is None
     assert np.array_equal(d.house.room_type, h.room_type)
     assert house_condition(d.house).rooms == house_condition(h).rooms
+    # one marker, one room: with the second room's marker gone, the second room is of unknown type
+    second = sections == 1
+    merged_types, merged_sections = types.copy(), sections.copy()
+    merged_types[second], merged_sections[second] = types[sections == 0][0], 0
+    d = segments_to_house(coords, "semantic", merged_types, merged_sections)
+    assert d.house.room_type[2] == -1
+    assert np.array_equal(np.delete(d.house.room_type, 2), np.delete(h.room_type, 2))
 
 
 def test_insert_markers_pads_rows_of_different_lengths():
@@ -151,19 +159,32 @@ def test_condition_dropout_frees_whole_conditions_attributes_and_classes():
 
 @pytest.fixture(scope="session")
 def distinct_programs(tiny_dataset, tmp_path_factory):
-    """16 houses of 16 distinct room programs: tiny_dataset's train and test
-    houses, the first of each program (13 train houses, 3 test houses)."""
+    """tiny_dataset's 16 train houses (which the session's autoencoder
+    memorizes), of 16 distinct room programs: where a house repeats an
+    earlier program, its last room is relabelled (study, balcony, entrance,
+    storage, dining room: the first that makes the program new)."""
+    import dataclasses
+
     from housewire_data.format.dataset import write_dataset
     from housewire_data.format.house import HouseSet
 
-    houses = [h for split in ("train", "test") for hs in [read_dataset(tiny_dataset, split)]
-              for h in (hs[i] for i in range(len(hs)))]
-    first: dict = {}
-    for h in houses:
-        first.setdefault(tuple(sorted(house_condition(h).rooms.items())), h)
-    assert len(first) == 16
+    hs = read_dataset(tiny_dataset, "train")
+    seen, houses = set(), []
+    for i in range(len(hs)):
+        h = hs[i]
+        key = tuple(house_condition(h).rooms.items())
+        for t in (6, 9, 10, 11, 4):
+            if key not in seen:
+                break
+            rt = h.room_type.copy()
+            rt[np.flatnonzero(rt >= 0)[-1]] = t
+            h = dataclasses.replace(hs[i], room_type=rt)
+            key = tuple(house_condition(h).rooms.items())
+        assert key not in seen
+        seen.add(key)
+        houses.append(h)
     out = tmp_path_factory.mktemp("programs") / "dataset"
-    write_dataset(out, {"train": HouseSet.from_houses(list(first.values()), "semantic")})
+    write_dataset(out, {"train": HouseSet.from_houses(houses, "semantic")})
     return out
 
 
