@@ -39,10 +39,10 @@ def main(argv: list[str] | None = None) -> None:
         for i in range(min(a.n, len(hs))):
             c = Condition.from_dict(m.conditions[i])
             ok = check_condition(hs[i], c)
-            marks = " ".join(f"{k} {'yes' if v else 'no'}" for k, v in ok.items() if v is not None and k != "all")
-            titles.append(f"{_caption(c)}\n{marks}")
+            marks = ", ".join(f"{k} {'yes' if v else 'no'}" for k, v in ok.items() if v is not None and k != "all")
+            titles.append(f"asked: {_caption(c)}\nholds: {marks}")
             houses.append(hs[i])
-    render_houses(houses, a.out, size=(400 * a.n, 420 * len(a.samples)), titles=titles, columns=a.n)
+    render_houses(houses, a.out, size=(400 * a.n, 480 * len(a.samples)), titles=titles, columns=a.n)
     print(f"wrote {a.out}")
 
 
