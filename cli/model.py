@@ -49,7 +49,8 @@ def _setup(config: str, overrides, out, resume: bool, model: str = "3dwire", sta
 
     if conditional and model != "3dwire":
         raise UsageError("--conditional is for the reference model (--model 3dwire)")
-    overrides = list(overrides) + (["transformer.conditional=true", "transformer.room_tokens=true"] if conditional else [])
+    if conditional:
+        overrides = [*overrides, "transformer.conditional=true", "transformer.room_tokens=true"]
     if init is not None:  # the starting transformer's config, then the overrides
         from housewire_model.checkpoint import load_checkpoint
 
