@@ -26,6 +26,7 @@ from housewire_data.format.errors import UsageError
 from housewire_data.format.house import House
 from housewire_data.format.open import open_houses
 
+from ..progress import tqdm_progress
 from .database import HOUSES_DIR, STUDY_DB, HouseRow, MethodRow, write_design
 from .design import design_pairs
 
@@ -113,9 +114,10 @@ def create_study(out: str | os.PathLike, methods: Sequence[MethodSpec], groups: 
     rows = [HouseRow(k, i, int(sets[k][i].source), _stem(seed, names[k], i)) for k, i in shown]
     folder = out / HOUSES_DIR
     folder.mkdir(parents=True, exist_ok=True)
-    from tqdm import tqdm
-
-    for row in tqdm(rows, desc="houses", unit="house", disable=not progress):
+    report = tqdm_progress() if progress else None
+    for done, row in enumerate(rows):
+        if report is not None:
+            report("houses", done, len(rows), unit="house")
         house = sets[row.method][row.index]
         if not room_types:
             house = dataclasses.replace(house, room_type=np.full_like(house.room_type, -1))
@@ -123,6 +125,8 @@ def create_study(out: str | os.PathLike, methods: Sequence[MethodSpec], groups: 
             render_png(house, folder / f"{row.stem}.png")
         if write_page is not None:
             write_page(house, folder / f"{row.stem}.html", "a house of the study")
+    if report is not None:
+        report("houses", len(rows), len(rows), unit="house")
     method_rows = [MethodRow(m.name, str(m.path), m.split, len(s)) for m, s in zip(methods, sets)]
     db = write_design(out / STUDY_DB, method_rows, rows, pairs, seed=seed, groups=groups)
     return {"methods": {m.name: len(s) for m, s in zip(methods, sets)}, "pairs": len(pairs), "houses": len(rows),
