@@ -7,6 +7,7 @@ from pathlib import Path
 
 import click
 
+from .lock import locked_output
 from .progress import show_progress
 
 __all__ = ["study_group"]
@@ -34,9 +35,10 @@ def create_cmd(out: Path, methods: tuple[str, ...], groups: int, seed: int, size
     from housewire_data.views.render import render_houses
     from housewire_data.views.viewer import write_house_page
 
-    info = create_study(out, [parse_method(m) for m in methods], groups=groups, seed=seed,
-                        render_png=lambda h, p: render_houses([h], p, size=(size, size)),
-                        write_page=write_house_page, room_types=room_types, progress=show_progress())
+    with locked_output(out):
+        info = create_study(out, [parse_method(m) for m in methods], groups=groups, seed=seed,
+                            render_png=lambda h, p: render_houses([h], p, size=(size, size)),
+                            write_page=write_house_page, room_types=room_types, progress=show_progress())
     avail = ", ".join(f"{k} ({n} houses)" for k, n in info["methods"].items())
     click.echo(f"{out}: {info['pairs']} pairs of {info['houses']} houses from {avail}")
     click.echo(f"serve it: hwire study serve {out}")

@@ -22,14 +22,13 @@ from typing import TYPE_CHECKING, Any, Iterable, Mapping
 
 import numpy as np
 
+from housewire_data.condition.parse import MAX_COUNT  # the largest room count a slot tells apart
+
 if TYPE_CHECKING:
     import torch
 
 __all__ = ["MAX_COUNT", "ConditionVocab", "default_vocab", "encode_conditions", "house_values", "drop_condition",
            "read_condition_file"]
-
-#: The largest room count a slot tells apart (the condition language's limit).
-MAX_COUNT = 12
 
 
 @dataclass(frozen=True)

@@ -293,6 +293,8 @@ def sample_houses(
         pre = prefix_tokens(ae, _read_house(Path(prefix)), keep, ck.get("segment_order", "semantic"), device)
     if ck["kind"] == "segment" and (conditions is not None or guidance != 1.0):
         raise UsageError("polygen samples unconditionally: --condition and --guidance are for 3dwire")
+    if conditions is None and guidance != 1.0:
+        raise UsageError("--guidance steers towards a condition: give --condition or --condition-file")
     cond_dicts, cond_values = _conditions(ck, conditions, n)
     model, order, top_k, extra, draw = _sampler(ck, device, temperature, top_k, top_p, max_segments, pre, cache,
                                                 guidance)

@@ -80,3 +80,15 @@ def test_train_conditional_then_sample_for_a_condition(tiny_dataset, tmp_path):
     assert r.exit_code == 0, r.output
     r = _run("sample", "--checkpoint", plain, "-n", "1", "--condition", PROGRAM, "-o", tmp_path / "s4", "-q")
     assert r.exit_code == 1 and len(r.output.strip().splitlines()) == 1 and "not conditional" in r.output, r.output
+
+
+def test_guidance_without_a_condition_is_refused_and_writes_nothing(tmp_path):
+    from pathlib import Path
+
+    shipped = Path(__file__).resolve().parents[2] / "checkpoints" / "synthetic-small.pt"
+    out = tmp_path / "samples"
+    r = _run("sample", "--checkpoint", shipped, "-n", "2", "--guidance", "2", "-o", out, "-q")
+    assert r.exit_code == 1
+    lines = r.output.strip().splitlines()
+    assert len(lines) == 1 and "--guidance" in lines[0] and "--condition" in lines[0], r.output
+    assert not out.exists()
