@@ -2,9 +2,10 @@
 
 :class:`DaskStatePool` stands in for :class:`.workers.StatePool`: the
 :class:`.workers.PairState` (the clouds, the distance's record, the
-refinement bounds) is scattered to every worker once, and each batch of
-tasks (bound rows, certificate pairs, exact pairs) is one future that
-names it, so a task carries only its pairs. Results are gathered in the
+refinement bounds) is scattered to every worker once, and the batches of
+tasks of a round (bound rows, certificate pairs, exact pairs) go out as one
+future per worker thread, balanced by their measured cost, each naming the
+state, so a task carries only its pairs. Results are gathered in the
 order the batches were given, and every value is computed by the same
 function from the same task as in the pool, so the metrics are identical
 to the pool's, bit for bit. A worker that dies mid-run costs only time: the
@@ -17,17 +18,58 @@ reaches this module.
 
 from __future__ import annotations
 
+import heapq
+import time
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from .distances import Distance
     from .workers import PairState, Task
 
-__all__ = ["DaskStatePool", "warm_up_workers"]
+__all__ = ["DaskStatePool", "balance", "keep_freed_memory", "warm_up_workers"]
+
+
+#: glibc's mallopt parameters (malloc.h) and what this module sets them to on a worker.
+_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3
+_MMAP_THRESHOLD = 32 * 2**20
+_TRIM_THRESHOLD = 64 * 2**20
+_allocator_tuned = False
+
+
+def keep_freed_memory() -> bool:
+    """Let glibc's malloc reuse freed blocks of up to 32 MiB instead of unmapping them (once per process).
+
+    A Dask nanny starts its worker with ``MALLOC_TRIM_THRESHOLD_=65536``,
+    and setting any threshold turns off glibc's growing mmap threshold: each
+    large temporary array of a bound or an exact distance is then mapped and
+    faulted in afresh, which made the same tasks 20-40 % slower in a Dask
+    worker than in a pool worker (measured: an exact EMD at 1024 points 50
+    against 38 ms, a certificate 19 against 14 ms). Setting the thresholds
+    to the top of glibc's own dynamic range (mmap 32 MiB, trim 64 MiB) gives
+    the pool's speed back. Nothing is done where glibc is not the C library.
+
+    Returns
+    -------
+    bool
+        Whether the thresholds are set (now or by an earlier call).
+    """
+    global _allocator_tuned
+    if not _allocator_tuned:
+        try:
+            import ctypes
+
+            libc = ctypes.CDLL("libc.so.6")
+            _allocator_tuned = bool(libc.mallopt(_M_MMAP_THRESHOLD, _MMAP_THRESHOLD)) and \
+                bool(libc.mallopt(_M_TRIM_THRESHOLD, _TRIM_THRESHOLD))
+        except (OSError, AttributeError):
+            _allocator_tuned = False
+    return _allocator_tuned
 
 
 def _warm_up(distances: list[Distance]) -> None:
     import os
+
+    keep_freed_memory()
 
     # POT imports torch for its torch backend unless told not to: seconds of a fresh
     # worker's start, and our workers give POT numpy arrays only
@@ -51,12 +93,56 @@ def warm_up_workers(client, distances: list[Distance]) -> list:
             for w in client.nthreads()]
 
 
-def _run_group(group: list[list[Task]], state: PairState) -> list[list]:
-    return [state.run(chunk) for chunk in group]
+def _run_group(group: list[list[Task]], state: PairState) -> list[tuple[list, float]]:
+    """The values of each chunk of ``group`` and the seconds it took (what the pool learns costs from)."""
+    keep_freed_memory()  # a worker that joined (or restarted) after the warm-up
+    out = []
+    for chunk in group:
+        t = time.perf_counter()
+        out.append((state.run(chunk), time.perf_counter() - t))
+    return out
+
+
+def balance(costs: list[float], bins: int) -> list[list[int]]:
+    """Indices of ``costs`` in at most ``bins`` groups of about equal total cost.
+
+    The longest-processing-time rule: costliest first, each into the group
+    with the least so far (ties to the lowest group), so the costliest group
+    is at most 4/3 of the best possible; each group keeps its indices in
+    increasing order, and no group is empty.
+
+    Parameters
+    ----------
+    costs : list of float
+        (C,) the estimated cost of each item.
+    bins : int
+
+    Returns
+    -------
+    list of list of int
+        min(bins, C) groups.
+    """
+    groups: list[list[int]] = [[] for _ in range(min(bins, len(costs)))]
+    if not groups:
+        return []
+    heap = [(0.0, g) for g in range(len(groups))]
+    for i in sorted(range(len(costs)), key=lambda i: (-costs[i], i)):
+        load, g = heapq.heappop(heap)
+        groups[g].append(i)
+        heapq.heappush(heap, (load + costs[i], g))
+    return [sorted(g) for g in groups]
 
 
 class DaskStatePool:
     """A Dask cluster's workers, each with a copy of one :class:`.workers.PairState`.
+
+    A round's chunks go out as one future per worker thread, balanced by
+    their estimated cost (:func:`balance`): a future costs a round trip
+    through the scheduler (15-40 ms on a loaded 2-core machine), and the
+    pool's dynamic hand-out of one chunk at a time would pay it per chunk.
+    The cost of a task of each level (a bound, a certificate, an exact
+    distance) is learned from the seconds the workers report; before the
+    first report, a level costs four times the one below it.
 
     Parameters
     ----------
@@ -70,38 +156,50 @@ class DaskStatePool:
     ----------
     workers : int
         The cluster's worker threads when the pool was made (what batches are sized for).
+    seconds : dict
+        Level to the mean seconds of one of its tasks, as measured so far.
     """
 
     def __init__(self, state: PairState, client):
         self.client = client
-        self.workers = max(1, sum(client.nthreads().values()))
+        threads = client.nthreads()
+        self.addresses = [a for a, n in threads.items() for _ in range(n)]
+        self.workers = max(1, len(self.addresses))
         self.state = client.scatter(state, broadcast=True, hash=False)
+        self.seconds: dict[int, float] = {}
+        self._measured: dict[int, list[float]] = {}  # level -> [seconds, tasks]
+
+    def _cost(self, chunk: list[Task]) -> float:
+        return sum(self.seconds.get(level, 4.0 ** level * 1e-3) for level, _, _ in chunk)
 
     def map(self, chunks: list[list[Task]], chunksize: int | None = None) -> list[list]:
         """The values of every chunk of tasks, in order.
 
-        ``chunksize=None`` groups consecutive chunks as ``multiprocessing.Pool.map``
-        does (about four futures per worker). ``chunksize=1`` (chunks given costliest
-        first) deals the chunks round-robin into two futures per worker, so each
-        future starts with its share of the costly ones: a future costs the
-        scheduler a round trip (tens of milliseconds on a loaded machine), a pool
-        task far less.
+        ``chunksize`` is accepted for the process pool's signature and not
+        used: the chunks are grouped by cost, one future per worker thread,
+        each placed on its own worker if it is still there (any other
+        otherwise, so a lost worker's future runs again elsewhere).
         """
-        if chunksize == 1:
-            g = min(len(chunks), 2 * self.workers)
-            picks = [list(range(k, len(chunks), g)) for k in range(g)]
-        else:
-            if chunksize is None:
-                chunksize, extra = divmod(len(chunks), 4 * self.workers)
-                chunksize += bool(extra)
-            chunksize = max(1, chunksize)
-            picks = [list(range(s, min(s + chunksize, len(chunks)))) for s in range(0, len(chunks), chunksize)]
-        futures = self.client.map(_run_group, [[chunks[i] for i in p] for p in picks], state=self.state, pure=False)
+        picks = balance([self._cost(c) for c in chunks], self.workers)
+        futures = [self.client.submit(_run_group, [chunks[i] for i in p], state=self.state, pure=False,
+                                      workers=[self.addresses[k % len(self.addresses)]], allow_other_workers=True)
+                   for k, p in enumerate(picks)]
         out: list = [None] * len(chunks)
-        for p, values in zip(picks, self.client.gather(futures)):
-            for i, v in zip(p, values):
-                out[i] = v
+        for p, results in zip(picks, self.client.gather(futures)):
+            for i, (values, seconds) in zip(p, results):
+                out[i] = values
+                self._learn(chunks[i], seconds)
         return out
+
+    def _learn(self, chunk: list[Task], seconds: float) -> None:
+        """Add a chunk's measured seconds to its level's mean (a chunk holds tasks of one level)."""
+        if not chunk:
+            return
+        level = chunk[0][0]
+        m = self._measured.setdefault(level, [0.0, 0])
+        m[0] += seconds
+        m[1] += len(chunk)
+        self.seconds[level] = m[0] / m[1]
 
     def close(self) -> None:
         """Release the scattered state (the client stays connected)."""

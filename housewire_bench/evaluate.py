@@ -4,8 +4,9 @@ neighbours, COV / MMD / 1-NN, connectivity)."""
 
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor
 from contextlib import ExitStack
-from typing import Sequence
+from typing import Callable, Sequence
 
 import numpy as np
 
@@ -114,18 +115,46 @@ def _approx_set_metrics(clouds: Sequence[np.ndarray], n_ref: int, n_gen: int, co
     return _scaled("emd", nb, 1e2), info, nb
 
 
-def _connect(config: BenchConfig, wanted: list[str], stack: ExitStack):
-    """A client of ``config.scheduler`` for the rest of ``stack``, its workers already warming
-    up the exact distances of ``wanted`` (their futures held by the stack until it closes)."""
+def _connect_soon(config: BenchConfig, wanted: list[str], stack: ExitStack) -> Callable[[], object]:
+    """Start connecting to ``config.scheduler`` now, in a thread (a ``LocalCluster``'s workers
+    start beside the point clouds), closed with ``stack``.
+
+    Returns
+    -------
+    callable
+        Waits for the client and returns it, its workers warming up the exact
+        distances of ``wanted`` since it connected (their futures held until
+        ``stack`` closes); raises what connecting raised (a ``ClusterError``).
+    """
     from housewire_data.format.cluster import dask_client
 
     from .cluster import warm_up_workers
 
-    client = stack.enter_context(dask_client(config.scheduler, config.workers, config.connect_timeout))
-    warming = warm_up_workers(client, [distance_for(w, config.emd_variant) for w in wanted
-                                       if w != "emd" or config.emd_variant != "approxmatch"])
-    stack.callback(warming.clear)
-    return client
+    def enter():
+        cm = dask_client(config.scheduler, config.workers, config.connect_timeout)
+        client = cm.__enter__()
+        try:
+            warming = warm_up_workers(client, [distance_for(w, config.emd_variant) for w in wanted
+                                               if w != "emd" or config.emd_variant != "approxmatch"])
+        except BaseException:
+            cm.__exit__(None, None, None)
+            raise
+        return cm, client, warming
+
+    thread = ThreadPoolExecutor(1, thread_name_prefix="hwire-connect")
+    pending = thread.submit(enter)
+    thread.shutdown(wait=False)
+
+    def close() -> None:  # whatever happens before the client is used, it is closed with the stack
+        try:
+            cm, _, warming = pending.result()
+        except Exception:  # noqa: BLE001 - raised to the caller by the getter already, or not wanted
+            return
+        warming.clear()
+        cm.__exit__(None, None, None)
+
+    stack.callback(close)
+    return lambda: pending.result()[1]
 
 
 def evaluate(samples: Sequence[tuple[np.ndarray, np.ndarray]], reference: Sequence[tuple[np.ndarray, np.ndarray]],
@@ -163,18 +192,19 @@ def evaluate(samples: Sequence[tuple[np.ndarray, np.ndarray]], reference: Sequen
     if wanted:
         if n_ref < 1 or n_gen < 1:
             raise ValueError("COV, MMD and 1-NN need at least one sample and one reference")
-        scored, _ = augment_references(reference, config.reference_augment, config.seed)
-        n_scored = len(scored)
-        clouds = point_clouds(list(scored) + list(samples), config)
         with ExitStack() as stack:
-            client = None
+            exact = [m for m in wanted if m != "emd" or config.emd_variant != "approxmatch"]
+            # one connection for the run, made while the point clouds are drawn
+            client = _connect_soon(config, wanted, stack) if config.scheduler is not None and exact else None
+            scored, _ = augment_references(reference, config.reference_augment, config.seed)
+            n_scored = len(scored)
+            clouds = point_clouds(list(scored) + list(samples), config)
             for metric in wanted:
-                if metric == "emd" and config.emd_variant == "approxmatch":
+                if metric not in exact:
                     m, info[metric], nb = _approx_set_metrics(clouds, n_scored, n_gen, config, progress)
                 else:
-                    if config.scheduler is not None and client is None:  # one connection for the run
-                        client = _connect(config, wanted, stack)
-                    m, info[metric], nb = _set_metrics(metric, clouds, n_scored, n_gen, config, progress, client)
+                    m, info[metric], nb = _set_metrics(metric, clouds, n_scored, n_gen, config, progress,
+                                                       client() if client else None)
                 info[metric]["ties"] = nb.ties
                 info[metric]["per_shape"] = per_shape(nb)
                 metrics.update(m)

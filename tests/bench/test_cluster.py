@@ -124,3 +124,38 @@ def test_without_a_scheduler_dask_is_never_imported(tiny_dataset, tmp_path):
     assert r.returncode == 0, r.stderr
     assert r.stdout.strip().splitlines()[-1] == "[]"
     assert json.loads((tmp_path / "r.json").read_text())["metrics"]["COV-CD"] >= 0
+
+
+def test_balance_is_the_longest_processing_time_rule():
+    from housewire_bench.cluster import balance
+
+    # costliest first into the least loaded group (ties to the lowest): 5 | 4, 3 | ... -> loads 8 and 10
+    assert balance([5.0, 4.0, 3.0, 3.0, 3.0], 2) == [[0, 3], [1, 2, 4]]
+    assert balance([1.0, 1.0], 4) == [[0], [1]]  # never an empty group
+    assert balance([], 3) == []
+
+
+def test_balance_covers_every_item_once_within_four_thirds_of_the_best():
+    import itertools
+
+    import numpy as np
+
+    from housewire_bench.cluster import balance
+
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        costs = rng.gamma(2.0, 1.0, size=int(rng.integers(1, 9))).tolist()
+        bins = int(rng.integers(1, 4))
+        groups = balance(costs, bins)
+        assert sorted(i for g in groups for i in g) == list(range(len(costs)))
+        assert len(groups) == min(bins, len(costs)) and all(g == sorted(g) and g for g in groups)
+        best = min(max(sum(c for c, b in zip(costs, a) if b == k) for k in range(bins))
+                   for a in itertools.product(range(bins), repeat=len(costs)))
+        assert max(sum(costs[i] for i in g) for g in groups) <= 4 / 3 * best + 1e-12
+
+
+def test_a_worker_keeps_freed_memory_for_reuse():
+    from housewire_bench.cluster import keep_freed_memory
+
+    assert keep_freed_memory() is (sys.platform == "linux")
+    assert keep_freed_memory() is (sys.platform == "linux")  # once per process; later calls only report
