@@ -22,48 +22,13 @@ import heapq
 import time
 from typing import TYPE_CHECKING
 
+from housewire_data.format.cluster import keep_freed_memory
+
 if TYPE_CHECKING:
     from .distances import Distance
     from .workers import PairState, Task
 
-__all__ = ["DaskStatePool", "balance", "keep_freed_memory", "warm_up_workers"]
-
-
-#: glibc's mallopt parameters (malloc.h) and what this module sets them to on a worker.
-_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3
-_MMAP_THRESHOLD = 32 * 2**20
-_TRIM_THRESHOLD = 64 * 2**20
-_allocator_tuned = False
-
-
-def keep_freed_memory() -> bool:
-    """Let glibc's malloc reuse freed blocks of up to 32 MiB instead of unmapping them (once per process).
-
-    A Dask nanny starts its worker with ``MALLOC_TRIM_THRESHOLD_=65536``,
-    and setting any threshold turns off glibc's growing mmap threshold: each
-    large temporary array of a bound or an exact distance is then mapped and
-    faulted in afresh, which made the same tasks 20-40 % slower in a Dask
-    worker than in a pool worker (measured: an exact EMD at 1024 points 50
-    against 38 ms, a certificate 19 against 14 ms). Setting the thresholds
-    to the top of glibc's own dynamic range (mmap 32 MiB, trim 64 MiB) gives
-    the pool's speed back. Nothing is done where glibc is not the C library.
-
-    Returns
-    -------
-    bool
-        Whether the thresholds are set (now or by an earlier call).
-    """
-    global _allocator_tuned
-    if not _allocator_tuned:
-        try:
-            import ctypes
-
-            libc = ctypes.CDLL("libc.so.6")
-            _allocator_tuned = bool(libc.mallopt(_M_MMAP_THRESHOLD, _MMAP_THRESHOLD)) and \
-                bool(libc.mallopt(_M_TRIM_THRESHOLD, _TRIM_THRESHOLD))
-        except (OSError, AttributeError):
-            _allocator_tuned = False
-    return _allocator_tuned
+__all__ = ["DaskStatePool", "balance", "warm_up_workers"]
 
 
 def _warm_up(distances: list[Distance]) -> None:

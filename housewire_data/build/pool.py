@@ -96,6 +96,10 @@ def _chunk_job(args: tuple, root: str | None = None) -> int:
     # keeps them as given, so the manifest is the local one
     files, params_d, shard_path, log_path = args[:4]
     source = args[4] if len(args) > 4 else RPLAN
+    if root is not None:  # on a Dask worker: glibc's thresholds as in a plain process
+        from housewire_data.format.cluster import keep_freed_memory
+
+        keep_freed_memory()
     here = Path(root) if root is not None else Path()
     params = source.params_type.from_dict(params_d)
     houses, log = [], {"dropped": [], "warnings": []}

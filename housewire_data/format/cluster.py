@@ -5,6 +5,9 @@ dataset build) connect through :func:`dask_client`; it lives beside the
 format because that is the one module of ``housewire_data`` the bench may
 import. ``distributed`` is imported here, inside the function, so that a run
 without ``--scheduler`` never imports Dask.
+
+:func:`keep_freed_memory` is what both libraries' tasks call first on a
+worker: the allocator settings a Dask nanny gives its worker slow numpy down.
 """
 
 from __future__ import annotations
@@ -15,7 +18,7 @@ from contextlib import contextmanager
 
 from .errors import ClusterError, UsageError
 
-__all__ = ["DEFAULT_CONNECT_TIMEOUT", "dask_client"]
+__all__ = ["DEFAULT_CONNECT_TIMEOUT", "dask_client", "keep_freed_memory"]
 
 #: Seconds to wait for a scheduler before giving up (``--connect-timeout``).
 DEFAULT_CONNECT_TIMEOUT = 30.0
@@ -68,3 +71,40 @@ def dask_client(scheduler: str, workers: int | None = None,
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+#: glibc's mallopt parameters (malloc.h) and what this module sets them to on a worker.
+_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3
+_MMAP_THRESHOLD = 32 * 2**20
+_TRIM_THRESHOLD = 64 * 2**20
+_allocator_tuned = False
+
+
+def keep_freed_memory() -> bool:
+    """Let glibc's malloc reuse freed blocks of up to 32 MiB instead of unmapping them (once per process).
+
+    A Dask nanny starts its worker with ``MALLOC_TRIM_THRESHOLD_=65536``,
+    and setting any threshold turns off glibc's growing mmap threshold: each
+    large temporary array (of a bound or an exact distance of the bench, say) is
+    then mapped and faulted in afresh, which made the bench's tasks 20-40 % slower in a Dask
+    worker than in a pool worker (measured: an exact EMD at 1024 points 50
+    against 38 ms, a certificate 19 against 14 ms). Setting the thresholds
+    to the top of glibc's own dynamic range (mmap 32 MiB, trim 64 MiB) gives
+    the pool's speed back. Nothing is done where glibc is not the C library.
+
+    Returns
+    -------
+    bool
+        Whether the thresholds are set (now or by an earlier call).
+    """
+    global _allocator_tuned
+    if not _allocator_tuned:
+        try:
+            import ctypes
+
+            libc = ctypes.CDLL("libc.so.6")
+            _allocator_tuned = bool(libc.mallopt(_M_MMAP_THRESHOLD, _MMAP_THRESHOLD)) and \
+                bool(libc.mallopt(_M_TRIM_THRESHOLD, _TRIM_THRESHOLD))
+        except (OSError, AttributeError):
+            _allocator_tuned = False
+    return _allocator_tuned

@@ -155,7 +155,7 @@ def test_balance_covers_every_item_once_within_four_thirds_of_the_best():
 
 
 def test_a_worker_keeps_freed_memory_for_reuse():
-    from housewire_bench.cluster import keep_freed_memory
+    from housewire_data.format.cluster import keep_freed_memory
 
     assert keep_freed_memory() is (sys.platform == "linux")
     assert keep_freed_memory() is (sys.platform == "linux")  # once per process; later calls only report
