@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import hmac
 import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -56,9 +57,23 @@ def parse_method(text: str) -> MethodSpec:
     return MethodSpec(name, path, split)
 
 
-def _stem(seed: int, method: str, index: int) -> str:
+def _name_key(seed: int, houses: Sequence[House]) -> bytes:
+    """The key of the pictures' names: the seed and the geometry of every house shown.
+
+    Whoever holds the inputs and the seed can rebuild the study byte for byte;
+    a participant, who sees only pictures, cannot compute a name from a
+    method and an index (the seed alone, 0 by default, would not hide it).
+    """
+    h = hashlib.sha256(f"housewire-study-names:{seed}".encode())
+    for house in houses:
+        h.update(np.ascontiguousarray(house.vertices, dtype=np.float64).tobytes())
+        h.update(np.ascontiguousarray(house.lines, dtype=np.int64).tobytes())
+    return h.digest()
+
+
+def _stem(key: bytes, method: str, index: int) -> str:
     # opaque file names: a participant cannot tell the method from a picture's address
-    return hashlib.sha256(f"{seed}:{method}:{index}".encode()).hexdigest()[:16]
+    return hmac.new(key, f"{method}:{index}".encode(), hashlib.sha256).hexdigest()[:16]
 
 
 def create_study(out: str | os.PathLike, methods: Sequence[MethodSpec], groups: int = 4, seed: int = 0,
@@ -111,7 +126,8 @@ def create_study(out: str | os.PathLike, methods: Sequence[MethodSpec], groups: 
         sets.append(houses)
     pairs = design_pairs([len(s) for s in sets], groups=groups, seed=seed)
     shown = sorted({(p.method_a, p.index_a) for p in pairs} | {(p.method_b, p.index_b) for p in pairs})
-    rows = [HouseRow(k, i, int(sets[k][i].source), _stem(seed, names[k], i)) for k, i in shown]
+    key = _name_key(seed, [sets[k][i] for k, i in shown])
+    rows = [HouseRow(k, i, int(sets[k][i].source), _stem(key, names[k], i)) for k, i in shown]
     folder = out / HOUSES_DIR
     folder.mkdir(parents=True, exist_ok=True)
     report = tqdm_progress() if progress else None

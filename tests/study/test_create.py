@@ -53,6 +53,35 @@ def test_same_seed_same_bytes(tmp_path):
     assert (tmp_path / "one" / "study.sqlite").read_bytes() != (tmp_path / "other" / "study.sqlite").read_bytes()
 
 
+def test_picture_names_cannot_be_computed_from_the_seed_method_and_index(tmp_path):
+    import hashlib
+    import hmac
+
+    sources = small_sources(tmp_path)
+    assert _create(["-o", tmp_path / "st", "--size", "64", "--seed", "0",
+                    *[x for m in sources for x in ("--method", m)]]).exit_code == 0
+    con = sqlite3.connect(tmp_path / "st" / "study.sqlite")
+    rows = con.execute("SELECT m.name, h.house_index, h.stem FROM houses h JOIN methods m ON m.id = h.method").fetchall()
+    con.close()
+    assert len({stem for _, _, stem in rows}) == len(rows) == 7
+    for name, index, stem in rows:  # the scheme of before (seed, method and index only) no longer names them
+        assert stem != hashlib.sha256(f"0:{name}:{index}".encode()).hexdigest()[:16]
+        for seed in range(50):
+            assert stem != hmac.new(hashlib.sha256(f"housewire-study-names:{seed}".encode()).digest(),
+                                    f"{name}:{index}".encode(), hashlib.sha256).hexdigest()[:16]
+
+
+def test_the_name_key_depends_on_every_house_shown(rect_house):
+    import dataclasses
+
+    from housewire_bench.study.create import _name_key
+
+    moved = dataclasses.replace(rect_house, vertices=rect_house.vertices + 1e-9)
+    keys = {_name_key(0, [rect_house, rect_house]), _name_key(1, [rect_house, rect_house]),
+            _name_key(0, [rect_house, moved]), _name_key(0, [rect_house])}
+    assert len(keys) == 4
+
+
 @pytest.mark.parametrize("case, needle", [
     ("one method", "at least two --method"),
     ("same names", "names must differ"),
