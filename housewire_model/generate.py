@@ -118,13 +118,25 @@ def _read_house(path: Path) -> House:
     return hs[0]
 
 
-def prefix_tokens(ae, house: House, keep: str, order: str = "semantic", device="cpu") -> np.ndarray:
+def prefix_tokens(ae, house: House, keep: str, order: str = "semantic", device="cpu",
+                  marker_base: int | None = None) -> np.ndarray:
     """The first tokens of a house: ``keep`` is ``"exterior"`` (its exterior
-    component) or a number of segments. Returns (P, 4) int64."""
+    component) or a number of segments.
+
+    With ``marker_base`` (a transformer with room-type tokens,
+    :mod:`.roomtokens`) each kept segment that starts a room is preceded by
+    its room's marker segment, as in the sequences the model was trained on.
+
+    Returns
+    -------
+    (P, 4) int64
+        The kept segments' tokens (and markers).
+    """
     import torch
 
     from .autoencoder import segment_tokens
     from .data import collate
+    from .roomtokens import room_starts
 
     house = apply_order(house, order)
     n = len(house.lines)
@@ -140,7 +152,15 @@ def prefix_tokens(ae, house: House, keep: str, order: str = "semantic", device="
     batch = collate([house], ae.cfg.n_bins).to(device)
     with torch.no_grad():
         _, idx, _ = ae.encode(batch)
-    return segment_tokens(idx)[0, :k].cpu().numpy().astype(np.int64)
+    tokens = segment_tokens(idx)[0, :k].cpu().numpy().astype(np.int64)
+    if marker_base is None:
+        return tokens
+    rows = []
+    for t, start in zip(tokens, room_starts(house)[:k]):
+        if start >= 0:
+            rows.append(np.full(tokens.shape[1], marker_base + start, np.int64))
+        rows.append(t)
+    return np.asarray(rows, np.int64).reshape(-1, tokens.shape[1])
 
 
 #: The stage whose checkpoint samples, by the stage before it.
@@ -289,8 +309,9 @@ def sample_houses(
     if prefix is not None and ck["kind"] != "transformer":
         raise UsageError("polygen samples whole houses: --prefix is for 3dwire and meshgpt")
     if prefix is not None:
-        _, ae, _ = build_models(ck, device)
-        pre = prefix_tokens(ae, _read_house(Path(prefix)), keep, ck.get("segment_order", "semantic"), device)
+        _, ae, tf = build_models(ck, device)
+        pre = prefix_tokens(ae, _read_house(Path(prefix)), keep, ck.get("segment_order", "semantic"), device,
+                            marker_base=tf.marker_base if tf.markers else None)
     if ck["kind"] == "segment" and (conditions is not None or guidance != 1.0):
         raise UsageError("polygen samples unconditionally: --condition and --guidance are for 3dwire")
     if conditions is None and guidance != 1.0:

@@ -218,3 +218,30 @@ def test_a_conditional_model_gives_the_program_it_is_asked_for(conditional_run, 
     ok = [d.house is not None and check_condition(d.house, Condition(c.rooms))["rooms"]
           for d, c in zip(decoded, conditions)]
     assert sum(ok) >= 0.9 * 16, ok
+
+
+def test_a_prefix_for_a_room_token_model_carries_the_markers_of_training(distinct_programs):
+    from housewire_data.format.order import apply_order
+    from housewire_model.autoencoder import SegmentAutoencoder, segment_tokens
+    from housewire_model.data import collate
+    from housewire_model.generate import prefix_tokens
+
+    torch.manual_seed(0)
+    ae = SegmentAutoencoder(preset("tiny").autoencoder).eval()  # any encoder: the layout is what is tested
+    marker_base = ae.codebook_size + 1  # as the transformer's
+    house = apply_order(read_dataset(distinct_programs, "train")[3], "semantic")
+    starts = room_starts(house)
+    n_ext = int(np.count_nonzero(house.component == house.component[0]))
+    assert np.count_nonzero(starts >= 0) >= 2
+    with torch.no_grad():
+        _, idx, _ = ae.encode(collate([house], ae.cfg.n_bins))
+    tokens = segment_tokens(idx)
+    full, _ = insert_markers(tokens, torch.ones(tokens.shape[:2], dtype=torch.bool),
+                             torch.from_numpy(starts)[None], marker_base)
+    second_room = int(np.flatnonzero(starts >= 0)[1])
+    for keep, markers in (("exterior", 0), (str(n_ext + 1), 1), (str(second_room + 1), 2)):
+        pre = prefix_tokens(ae, house, keep, marker_base=marker_base)
+        assert np.count_nonzero(pre[:, 0] >= marker_base) == markers
+        np.testing.assert_array_equal(pre, full[0, : len(pre)].numpy())  # the training sequence's start
+    plain = prefix_tokens(ae, house, str(second_room + 1))
+    np.testing.assert_array_equal(plain, tokens[0, : second_room + 1].numpy())  # no markers without marker_base
