@@ -15,16 +15,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from housewire_data.condition import (
-    Condition,
-    ConditionError,
-    check_condition,
-    classify_roof,
-    condition_accuracy,
-    house_condition,
-    room_counts,
-)
-from housewire_data.condition.check import measured_footprint
+from housewire_data.condition import Condition, ConditionError, check_condition, condition_accuracy, house_condition
+from housewire_data.condition.check import measure_house
 from housewire_data.format.errors import UsageError
 from housewire_data.format.open import input_kind, open_houses
 from housewire_data.format.samples import SAMPLES_SPLIT, read_samples_manifest
@@ -121,10 +113,11 @@ def condition_report(path: str | Path, split: str | None = None) -> ConditionRep
                          "or a shard")
     checks = []
     for name, house, cond in zip(names, houses, conditions):
-        check = {"name": name, "condition": cond.to_dict(), **check_condition(house, cond)}
-        if not check["all"]:  # what was measured, for the houses that miss
-            counts = room_counts(house.room_type)
-            check["measured"] = {"rooms": {k: counts[k] for k in cond.rooms}, "roof": classify_roof(house),
-                                 "footprint": measured_footprint(house)}
+        measured: dict = {}
+        check = {"name": name, "condition": cond.to_dict(), **check_condition(house, cond, measured)}
+        if not check["all"]:  # what was measured, for the houses that miss (each attribute measured once)
+            measured.update(measure_house(house, [k for k in ("rooms", "roof", "footprint") if k not in measured]))
+            check["measured"] = {"rooms": {k: measured["rooms"][k] for k in cond.rooms}, "roof": measured["roof"],
+                                 "footprint": measured["footprint"]}
         checks.append(check)
     return ConditionReport(str(path), source, condition_accuracy(checks), checks)

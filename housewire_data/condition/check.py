@@ -13,7 +13,8 @@ from .footprint import wireframe_footprint
 from .roof import classify_roof
 from .vocabulary import ROOM_CLASS_CODES, ROOM_CLASSES, footprint_bucket
 
-__all__ = ["check_condition", "condition_accuracy", "house_condition", "measured_footprint", "room_counts"]
+__all__ = ["check_condition", "condition_accuracy", "house_condition", "measure_house", "measured_footprint",
+           "room_counts"]
 
 CHECKED = ("rooms", "roof", "footprint", "all")
 
@@ -50,11 +51,47 @@ def house_condition(house: House) -> Condition:
     return Condition(rooms=room_counts(house.room_type), roof=house.roof_style, footprint=footprint)
 
 
-def check_condition(house: House, condition: Condition) -> dict[str, bool | None]:
+def measure_house(house: House, attributes: Iterable[str] = ("rooms", "roof", "footprint")) -> dict:
+    """What a condition is checked against, measured on the house's geometry.
+
+    Parameters
+    ----------
+    house : House
+    attributes : iterable of str
+        Which of ``rooms``, ``roof`` and ``footprint`` to measure (the roof
+        classifier and the footprint are the costly ones).
+
+    Returns
+    -------
+    dict
+        ``rooms``: the counts per class (:func:`room_counts`); ``roof``: the
+        classified style (:func:`classify_roof`); ``footprint``: the bucket
+        (:func:`measured_footprint`); for the attributes asked for.
+    """
+    want = set(attributes)
+    out: dict = {}
+    if "rooms" in want:
+        out["rooms"] = room_counts(house.room_type)
+    if "roof" in want:
+        out["roof"] = classify_roof(house)
+    if "footprint" in want:
+        out["footprint"] = measured_footprint(house)
+    return out
+
+
+def check_condition(house: House, condition: Condition, measured: dict | None = None) -> dict[str, bool | None]:
     """Whether a house satisfies a condition, per attribute, measured on the
     house: room counts from ``room_type``, the roof style from the roof's
     geometry (:func:`classify_roof`), the footprint bucket from the exterior
     walls' geometry.
+
+    Parameters
+    ----------
+    house : House
+    condition : Condition
+    measured : dict, optional
+        Measurements of the house already made (:func:`measure_house`); what
+        the condition constrains and it lacks is measured here and added to it.
 
     Returns
     -------
@@ -63,14 +100,17 @@ def check_condition(house: House, condition: Condition) -> dict[str, bool | None
         None for an attribute the condition leaves free; ``all`` is whether
         every constrained attribute holds (True for a free condition).
     """
+    m = {} if measured is None else measured
+    wanted = [k for k, v in (("rooms", condition.rooms), ("roof", condition.roof),
+                             ("footprint", condition.footprint)) if v]
+    m.update(measure_house(house, [k for k in wanted if k not in m]))
     out: dict[str, bool | None] = {"rooms": None, "roof": None, "footprint": None}
     if condition.rooms:
-        counts = room_counts(house.room_type)
-        out["rooms"] = all(counts[name] == n for name, n in condition.rooms.items())
+        out["rooms"] = all(m["rooms"][name] == n for name, n in condition.rooms.items())
     if condition.roof is not None:
-        out["roof"] = classify_roof(house) == condition.roof
+        out["roof"] = m["roof"] == condition.roof
     if condition.footprint is not None:
-        out["footprint"] = measured_footprint(house) == condition.footprint
+        out["footprint"] = m["footprint"] == condition.footprint
     out["all"] = all(v for v in out.values() if v is not None)
     return out
 

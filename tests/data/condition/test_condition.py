@@ -112,3 +112,19 @@ def test_condition_accuracy_counts_only_constrained_attributes():
     ]
     assert condition_accuracy(checks) == {"rooms": 75.0, "roof": 50.0, "footprint": 100.0, "all": 50.0}
     assert condition_accuracy([]) == {"rooms": None, "roof": None, "footprint": None, "all": None}
+
+
+def test_check_condition_measures_what_it_lacks_and_reuses_what_it_is_given(rect_house):
+    from housewire_data.condition.check import measure_house
+
+    own = house_condition(rect_house)
+    roof_only = Condition(roof=own.roof)
+    measured: dict = {}
+    assert check_condition(rect_house, roof_only, measured)["roof"] is True
+    assert measured == {"roof": own.roof}  # only what the condition constrains
+    other = "gable" if own.roof != "gable" else "hip"
+    given = {"roof": other}  # a measurement already made is used, not redone
+    assert check_condition(rect_house, roof_only, given) == {"rooms": None, "roof": False, "footprint": None,
+                                                            "all": False}
+    assert measure_house(rect_house) == {"rooms": room_counts(rect_house.room_type), "roof": own.roof,
+                                         "footprint": own.footprint}
