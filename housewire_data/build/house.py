@@ -17,7 +17,7 @@ import numpy as np
 from scipy import ndimage
 from shapely.geometry import Polygon
 
-from housewire_data.condition.footprint import outline_footprint
+from housewire_data.condition.footprint import PIXELS_PER_UNIT, outline_footprint
 from housewire_data.format.errors import GeometryError
 from housewire_data.format.house import SEMANTIC_EXTERIOR, SEMANTIC_ROOF, SEMANTIC_ROOM, House
 from housewire_data.format.order import ORDERS, apply_order
@@ -28,8 +28,8 @@ from .roof import ROOF_CHOICES, ROOF_STYLES, eave_polygon, roof_wireframe, skele
 
 __all__ = ["BuildParams", "plan_center", "prism", "plan_roof_style", "build_house"]
 
-#: RPLAN pixels per normalized unit: x = (col - cx) / 128.
-SCALE = 128.0
+#: RPLAN pixels per normalized unit: x = (col - cx) / 128 (one constant with the footprint's).
+SCALE = PIXELS_PER_UNIT
 
 
 @dataclass(frozen=True)

@@ -17,6 +17,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
+from housewire_data.condition.footprint import shoelace_area
+
 __all__ = ["Outline", "trace_outline", "mask_outline"]
 
 # Directions as (dy, dx) in image coordinates (rows grow downwards).
@@ -134,11 +136,9 @@ _IS_CORNER, _OUT = _tables()
 
 
 def _area_perimeter(v: np.ndarray) -> tuple[float, float]:
-    x, y = v[:, 1], v[:, 0]
-    xn, yn = np.concatenate([x[1:], x[:1]]), np.concatenate([y[1:], y[:1]])
-    area = 0.5 * abs(float(np.dot(x, yn) - np.dot(y, xn)))
-    perim = float(np.abs(xn - x).sum() + np.abs(yn - y).sum())
-    return area, perim
+    # a rectilinear outline: its perimeter is the sum of the steps' lengths
+    step = np.abs(np.roll(v, -1, axis=0) - v)
+    return shoelace_area(v), float(step.sum())
 
 
 def _enclosed(verts: np.ndarray) -> int:

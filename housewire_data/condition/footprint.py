@@ -7,7 +7,7 @@ import numpy as np
 
 from housewire_data.format.house import SEMANTIC_EXTERIOR
 
-__all__ = ["PIXELS_PER_UNIT", "outline_footprint", "wireframe_footprint"]
+__all__ = ["PIXELS_PER_UNIT", "outline_footprint", "shoelace_area", "wireframe_footprint"]
 
 #: RPLAN pixels per normalized unit (docs/format.md: x = (col - cx) / 128).
 PIXELS_PER_UNIT = 128.0
@@ -17,6 +17,19 @@ def _aspect(xy: np.ndarray) -> float:
     extent = xy.max(axis=0) - xy.min(axis=0)
     short = float(extent.min())
     return float(extent.max()) / short if short > 0 else float("inf")
+
+
+def shoelace_area(xy: np.ndarray) -> float:
+    """The area a closed polygon encloses (the shoelace formula).
+
+    Parameters
+    ----------
+    xy : (K, 2) float
+        The corners in order, either orientation (the columns may be (y, x)).
+    """
+    xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+    x, y = xy[:, 0], xy[:, 1]
+    return 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
 
 
 def outline_footprint(outline_xy: np.ndarray) -> tuple[float, float]:
@@ -35,9 +48,7 @@ def outline_footprint(outline_xy: np.ndarray) -> tuple[float, float]:
         Long side over short side of the bounding box, >= 1.
     """
     xy = np.asarray(outline_xy, dtype=np.float64).reshape(-1, 2)
-    x, y = xy[:, 0], xy[:, 1]
-    area = 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
-    return area, _aspect(xy)
+    return shoelace_area(xy), _aspect(xy)
 
 
 def wireframe_footprint(vertices: np.ndarray, lines: np.ndarray, semantic: np.ndarray) -> tuple[float, float] | None:
