@@ -14,21 +14,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from housewire_data.format.bins import N_BINS, dequantize, quantize
+
+# N_BINS, quantize and dequantize are the data package's (housewire_data.format.bins), named here too
 __all__ = ["N_BINS", "quantize", "dequantize", "segment_graph", "segment_features"]
-
-N_BINS = 128
-
-
-def quantize(x: np.ndarray, n_bins: int = N_BINS) -> np.ndarray:
-    """Coordinates in [-1, 1] to bins 0 .. n_bins - 1 (int64)."""
-    b = np.floor((np.asarray(x, np.float64) + 1.0) / 2.0 * n_bins).astype(np.int64)
-    return np.clip(b, 0, n_bins - 1)
-
-
-def dequantize(b: np.ndarray, n_bins: int = N_BINS) -> np.ndarray:
-    """Bin centres in [-1, 1]."""
-    return -1.0 + (np.asarray(b, np.float64) + 0.5) * 2.0 / n_bins
-
 
 def segment_graph(lines: np.ndarray) -> np.ndarray:
     """Pairs of segments sharing exactly one vertex, both directions.

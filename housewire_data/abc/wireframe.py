@@ -14,11 +14,13 @@ from typing import Any
 
 import numpy as np
 
+from housewire_data.format.bins import N_BINS, dequantize, quantize
 from housewire_data.format.components import vertex_components
 from housewire_data.format.errors import FormatError
 from housewire_data.format.house import SEMANTIC_CAD, House
 from housewire_data.format.order import zyx_order
 
+# N_BINS, quantize and dequantize are those of housewire_data.format.bins, named here too
 __all__ = [
     "N_BINS",
     "cad_house",
@@ -29,9 +31,6 @@ __all__ = [
     "planar_rejection",
     "quantize",
 ]
-
-#: Bins per axis, as the paper's models quantize.
-N_BINS = 128
 
 
 def planar_rejection(features: Mapping[str, Any]) -> str | None:
@@ -133,18 +132,6 @@ def normalize(points: np.ndarray) -> np.ndarray:
     if not half > 0.0:
         raise FormatError("the wireframe has zero extent")
     return np.clip((points - (lo + hi) / 2.0) / half, -1.0, 1.0)
-
-
-def quantize(x: np.ndarray, n_bins: int = N_BINS) -> np.ndarray:
-    """Coordinates in [-1, 1] to bins ``0 .. n_bins - 1`` (int64): ``floor((x + 1) / 2 * n_bins)``,
-    clipped; the reference model's convention (``housewire_model.features.quantize``)."""
-    b = np.floor((np.asarray(x, np.float64) + 1.0) / 2.0 * n_bins).astype(np.int64)
-    return np.clip(b, 0, n_bins - 1)
-
-
-def dequantize(b: np.ndarray, n_bins: int = N_BINS) -> np.ndarray:
-    """Bins to their centres in [-1, 1] (float64); ``quantize(dequantize(b)) == b``."""
-    return -1.0 + (np.asarray(b, np.float64) + 0.5) * 2.0 / n_bins
 
 
 def merge_quantized(points: np.ndarray, segments: np.ndarray, n_bins: int = N_BINS) -> tuple[np.ndarray, np.ndarray]:
