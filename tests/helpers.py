@@ -85,3 +85,21 @@ def log_rows(path):
     with open(path, newline="") as f:
         return {int(r["step"]): r for r in csv.DictReader(f)}
 
+
+
+def assert_steps_follow_the_teacher(model, state, teacher, flat, cache: bool, tokens_per_segment: int) -> None:
+    """Step a transformer through ``flat`` (B, P) tokens from ``state`` and assert that the logits of
+    every step equal the training forward's ``teacher`` (B, P + 1, V) (the end token masked inside
+    a segment, as sampling masks it) and that the same logits are finite."""
+    import torch
+
+    for p in range(teacher.shape[1]):
+        step = model.next_logits(state, cache=cache)
+        t = teacher[:, p].clone()
+        if p % tokens_per_segment:
+            t[:, model.end] = float("-inf")
+        finite = torch.isfinite(t)
+        assert torch.equal(finite, torch.isfinite(step))
+        assert torch.allclose(step[finite], t[finite], atol=1e-4), p
+        if p < flat.shape[1]:
+            model.push(state, flat[:, p], cache=cache)

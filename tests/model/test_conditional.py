@@ -19,6 +19,8 @@ from housewire_model.roomtokens import insert_markers, room_starts, split_marker
 from housewire_model.sampling import sample_tokens
 from housewire_model.transformer import TOKENS_PER_SEGMENT, build_transformer
 
+from tests.helpers import assert_steps_follow_the_teacher
+
 K = 64
 
 
@@ -91,18 +93,8 @@ def test_conditional_step_logits_equal_the_training_forward(cache):
         m(tokens, torch.ones(2, 5, dtype=torch.bool), cond)
         hook.remove()
         teacher = seen["x"].reshape(2, 6, TOKENS_PER_SEGMENT, -1).reshape(2, 24, -1)[:, :21]
-        state = m.init_state(2, "cpu", cond)
-        flat = tokens.reshape(2, -1)
-        for p in range(21):
-            step = m.next_logits(state, cache=cache)
-            t = teacher[:, p].clone()
-            if p % TOKENS_PER_SEGMENT:
-                t[:, m.end] = float("-inf")
-            finite = torch.isfinite(t)
-            assert torch.equal(finite, torch.isfinite(step))
-            assert torch.allclose(step[finite], t[finite], atol=1e-4), p
-            if p < 20:
-                m.push(state, flat[:, p], cache=cache)
+        assert_steps_follow_the_teacher(m, m.init_state(2, "cpu", cond), teacher, tokens.reshape(2, -1), cache,
+                                        TOKENS_PER_SEGMENT)
     # the condition matters: another one gives other logits
     with torch.no_grad():
         other = m.next_logits(m.init_state(2, "cpu", cond.flip(0)), cache=cache)

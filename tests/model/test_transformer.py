@@ -11,6 +11,8 @@ from housewire_model.config import preset
 from housewire_model.sampling import sample_tokens
 from housewire_model.transformer import TOKENS_PER_SEGMENT, build_transformer
 
+from tests.helpers import assert_steps_follow_the_teacher
+
 K = 64  # a small codebook keeps these fast
 
 
@@ -53,18 +55,9 @@ def test_step_logits_equal_the_training_forward(c2f, cache):
     tokens = torch.randint(0, K, (2, 5, TOKENS_PER_SEGMENT), generator=g)
     with torch.no_grad():
         teacher = _teacher_logits(m, tokens)
-        state = m.init_state(2, "cpu")
         flat = tokens.reshape(2, -1)
-        for p in range(flat.shape[1] + 1):
-            step = m.next_logits(state, cache=cache)
-            t = teacher[:, p].clone()
-            if p % TOKENS_PER_SEGMENT:
-                t[:, m.end] = float("-inf")
-            finite = torch.isfinite(t)
-            assert torch.equal(finite, torch.isfinite(step))
-            assert torch.allclose(step[finite], t[finite], atol=1e-4), p
-            if p < flat.shape[1]:
-                m.push(state, flat[:, p], cache=cache)
+        assert_steps_follow_the_teacher(m, m.init_state(2, "cpu"), teacher[:, : flat.shape[1] + 1], flat, cache,
+                                        TOKENS_PER_SEGMENT)
 
 
 @pytest.mark.parametrize("c2f", list(VARIANTS))
