@@ -46,19 +46,18 @@ UNREADABLE = "unreadable or inconsistent file"
 
 @dataclass(frozen=True)
 class AbcParams:
-    """Everything that decides an ABC dataset (recorded in the manifest)."""
+    """Everything that decides an ABC dataset (recorded in the manifest, and in a resumed build's
+    fingerprint). How the feature files are read is not among it: every loader reads the same values
+    (:func:`build_model`'s ``loader``)."""
 
     seed: int = 0  # the train/test split
     max_segments: int = 400  # keep models with fewer segments after merging
     bins: int = N_BINS  # quantization bins per axis; vertices sharing a bin merge
     order: str = "zyx"  # the paper's order for ABC (the only one: CAD models have no semantic groups)
-    loader: str = "fast"  # of the feature files: fast (block style, else c), c (libyaml), python
 
     def __post_init__(self) -> None:
         if self.order != "zyx":
             raise ValueError(f"ABC wireframes are stored in the zyx order, not {self.order!r}")
-        if self.loader not in LOADERS:
-            raise ValueError(f"unknown YAML loader {self.loader!r} (known: {', '.join(LOADERS)})")
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -68,7 +67,7 @@ class AbcParams:
         return cls(**{k: v for k, v in d.items() if k in {f.name for f in dataclasses.fields(cls)}})
 
 
-def _model(path: Path, params: AbcParams) -> tuple[House | None, str | None]:
+def _model(path: Path, params: AbcParams, loader: str) -> tuple[House | None, str | None]:
     try:
         source = model_id(path)
         if path.suffix != ".obj":
@@ -77,7 +76,7 @@ def _model(path: Path, params: AbcParams) -> tuple[House | None, str | None]:
         feat = features_path(path)
         if not feat.exists():
             return None, f"{UNREADABLE}: no feature file {feat.parent.name}/{feat.name}"
-        features = read_features(feat, params.loader)
+        features = read_features(feat, loader)
     except HousewireError as e:
         return None, f"{UNREADABLE}: {e}"
     why = planar_rejection(features)
@@ -106,7 +105,8 @@ def _model(path: Path, params: AbcParams) -> tuple[House | None, str | None]:
     return cad_house(points, lines, source), None
 
 
-def build_model(path: Path, params: AbcParams = AbcParams()) -> tuple[House | None, str | None, list[str]]:
+def build_model(path: Path, params: AbcParams = AbcParams(),
+                loader: str = "fast") -> tuple[House | None, str | None, list[str]]:
     """One ABC model: ``(house or None, reason rejected or None, notes)``. Never raises on bad input.
 
     Parameters
@@ -116,10 +116,15 @@ def build_model(path: Path, params: AbcParams = AbcParams()) -> tuple[House | No
         file is found beside it under ``feat/``), or, for a model without a
         mesh, its feature file or its folder (rejected with that reason).
     params : AbcParams
+    loader : {"fast", "c", "python"}
+        How the feature file is read (:func:`.features.read_features`): the
+        same values, at different speeds.
     """
+    if loader not in LOADERS:
+        raise ValueError(f"unknown YAML loader {loader!r} (known: {', '.join(LOADERS)})")
     path = Path(path)
     try:
-        house, reason = _model(path, params)
+        house, reason = _model(path, params, loader)
     except Exception as e:  # a malformed file must not stop a batch
         return None, f"{UNREADABLE}: unexpected {type(e).__name__}: {e}", []
     return house, reason, []

@@ -222,7 +222,7 @@ def test_the_three_loaders_agree(chunk, tmp_path):
                 assert set(got) == set(keys)
                 for key in keys:
                     assert np.array_equal(got[key], want[key]) if isinstance(want[key], list) else got[key] == want[key]
-        houses = [build_model(obj, AbcParams(loader=name))[0] for name in ("fast", "c", "python")]
+        houses = [build_model(obj, AbcParams(), loader=name)[0] for name in ("fast", "c", "python")]
         assert houses[0].equals(houses[1]) and houses[0].equals(houses[2])
         assert len(houses[0].lines) == 3 * len(houses[0].vertices) // 2 - 1  # a prism, one edge soft
 
