@@ -51,8 +51,8 @@ def _rate(root: Path, n: int, out: Path, loader: str, repeat: int, workers: int 
     runs, cpu = [], []
     for r in range(repeat):
         t, c = time.perf_counter(), time.process_time()
-        m = build_abc_dataset(root, out / f"{loader}-{workers}-{r}", AbcParams(loader=loader), DatasetOptions(),
-                              workers=workers, progress=False)
+        m = build_abc_dataset(root, out / f"{loader}-{workers}-{r}", AbcParams(), DatasetOptions(),
+                              workers=workers, progress=False, loader=loader)
         runs.append(n / (time.perf_counter() - t))
         cpu.append(n / (time.process_time() - c))
         assert not m.dropped and sum(m.counts.values()) == n, m.dropped[:3]

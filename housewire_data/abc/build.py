@@ -17,6 +17,7 @@ applies, checked in this order:
 from __future__ import annotations
 
 import dataclasses
+import functools
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -148,6 +149,7 @@ def build_abc_dataset(
     progress: bool = True,
     scheduler: str | None = None,
     connect_timeout: float = 30.0,
+    loader: str = "fast",
 ) -> Manifest:
     """Build the planar CAD wireframes of an ABC chunk into a dataset (resumable,
     parallel, every rejected model listed with its reason in the manifest).
@@ -169,10 +171,17 @@ def build_abc_dataset(
         (:func:`housewire_data.build.pool.build_dataset`).
     connect_timeout : float
         Seconds to wait for ``scheduler``.
+    loader : {"fast", "c", "python"}
+        How the feature files are read (:func:`build_model`): the same
+        dataset, byte for byte, at different speeds; not recorded, so a build
+        may be resumed with another.
 
     Returns
     -------
     Manifest
     """
-    return build_dataset(abc_dir, out, params, options, workers=workers, progress=progress, source=ABC,
+    if loader not in LOADERS:
+        raise ValueError(f"unknown YAML loader {loader!r} (known: {', '.join(LOADERS)})")
+    source = ABC if loader == "fast" else dataclasses.replace(ABC, build_one=functools.partial(build_model, loader=loader))
+    return build_dataset(abc_dir, out, params, options, workers=workers, progress=progress, source=source,
                          scheduler=scheduler, connect_timeout=connect_timeout)

@@ -172,11 +172,13 @@ def test_dataset_validates_and_holds_the_wireframes(chunk, built):
         assert str(z["segment_order"]) == "zyx" and str(z["format_version"]) == "1.1"
 
 
-def test_same_seed_same_bytes(chunk, built, tmp_path):
+@pytest.mark.parametrize("loader, workers", [("fast", 1), ("python", 2)])
+def test_same_seed_same_bytes(chunk, built, tmp_path, loader, workers):
+    # another chunk size; another loader, in worker processes (the loader is how, not what: same bytes)
     out, _ = built
     again = tmp_path / "again"
-    build_abc_dataset(chunk[0], again, AbcParams(seed=3, max_segments=16), DatasetOptions(chunk_size=5), workers=1,
-                      progress=False)
+    build_abc_dataset(chunk[0], again, AbcParams(seed=3, max_segments=16), DatasetOptions(chunk_size=5),
+                      workers=workers, progress=False, loader=loader)
     names = sorted(p.name for p in out.iterdir())
     assert names == sorted(p.name for p in again.iterdir())
     for n in names:
