@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from housewire_model.features import dequantize, quantize, segment_features, segment_graph
+from housewire_model.features import segment_features, segment_graph
 
 
 def square_with_post():
@@ -10,13 +10,6 @@ def square_with_post():
     v = np.array([[0, 0, 0], [0.5, 0, 0], [0.5, 0.5, 0], [0, 0.5, 0], [0, 0, 0.5]], float)
     l = np.array([[0, 1], [1, 2], [2, 3], [3, 0], [0, 4]])
     return v, l
-
-
-def test_quantize_exact():
-    assert quantize(np.array([-1.0, -0.99, 0.0, 0.999, 1.0])).tolist() == [0, 0, 64, 127, 127]
-    b = np.arange(128)
-    assert np.array_equal(quantize(dequantize(b)), b)
-    assert dequantize(np.array([0, 127])).tolist() == [-1 + 1 / 128, 1 - 1 / 128]
 
 
 def test_segment_graph_exact():

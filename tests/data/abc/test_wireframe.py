@@ -6,11 +6,9 @@ import pytest
 from housewire_data.abc.wireframe import (
     cad_house,
     curve_ends,
-    dequantize,
     merge_quantized,
     normalize,
     planar_rejection,
-    quantize,
 )
 from housewire_data.format.errors import FormatError
 from housewire_data.format.house import SEMANTIC_CAD
@@ -52,17 +50,6 @@ def test_normalize_by_largest_half_extent():
     assert normalize(p).tolist() == [[-1.0, -0.5, -0.25], [1.0, 0.5, 0.25]]
     with pytest.raises(FormatError, match="zero extent"):
         normalize(np.ones((3, 3)))
-
-
-def test_quantize_is_the_models_convention():
-    from housewire_model.features import dequantize as model_dequantize
-    from housewire_model.features import quantize as model_quantize
-
-    x = np.linspace(-1, 1, 1001)
-    assert np.array_equal(quantize(x), model_quantize(x, 128))
-    b = np.arange(128)
-    assert np.array_equal(dequantize(b), model_dequantize(b, 128))
-    assert np.array_equal(quantize(dequantize(b)), b)
 
 
 def test_merge_drops_degenerate_and_repeated_segments():
