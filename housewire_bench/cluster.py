@@ -119,35 +119,59 @@ class DaskStatePool:
 
     Attributes
     ----------
-    workers : int
-        The cluster's worker threads when the pool was made (what batches are sized for).
     seconds : dict
         Level to the mean seconds of one of its tasks, as measured so far.
     """
 
+    #: Seconds an answer of the scheduler about its workers is used for (:meth:`threads`).
+    REFRESH = 2.0
+
     def __init__(self, state: PairState, client):
         self.client = client
-        threads = client.nthreads()
-        self.addresses = [a for a, n in threads.items() for _ in range(n)]
-        self.workers = max(1, len(self.addresses))
         self.state = client.scatter(state, broadcast=True, hash=False)
         self.seconds: dict[int, float] = {}
         self._measured: dict[int, list[float]] = {}  # level -> [seconds, tasks]
+        self._threads: list[str] | None = None
+        self._asked = 0.0
 
     def _cost(self, chunk: list[Task]) -> float:
         return sum(self.seconds.get(level, 4.0 ** level * 1e-3) for level, _, _ in chunk)
 
+    def threads(self) -> list[str]:
+        """One worker address per worker thread, as the scheduler last said.
+
+        Asked again when the last answer is older than :attr:`REFRESH` seconds
+        (an answer costs a round trip), so that workers that join, or come back
+        at a new address after a restart, get their share of later rounds.
+        """
+        now = time.monotonic()
+        if self._threads is None or now - self._asked > self.REFRESH:
+            self._threads = [a for a, n in sorted(self.client.nthreads().items()) for _ in range(n)]
+            self._asked = now
+        return self._threads
+
     def map(self, chunks: list[list[Task]], chunksize: int | None = None) -> list[list]:
         """The values of every chunk of tasks, in order.
 
-        ``chunksize`` is accepted for the process pool's signature and not
-        used: the chunks are grouped by cost, one future per worker thread,
-        each placed on its own worker if it is still there (any other
-        otherwise, so a lost worker's future runs again elsewhere).
+        Parameters
+        ----------
+        chunks : list of list of Task
+            A round's chunks (each of tasks of one level).
+        chunksize : int, optional
+            Accepted for the process pool's signature and not used: the chunks
+            are grouped by cost, one future per worker thread, each placed on
+            its own worker if it is still there (any other otherwise, so a lost
+            worker's future runs again elsewhere).
+
+        Returns
+        -------
+        list of list
+            Per chunk, the value of each task.
         """
-        picks = balance([self._cost(c) for c in chunks], self.workers)
+        threads = self.threads()
+        picks = balance([self._cost(c) for c in chunks], max(1, len(threads)))
         futures = [self.client.submit(_run_group, [chunks[i] for i in p], state=self.state, pure=False,
-                                      workers=[self.addresses[k % len(self.addresses)]], allow_other_workers=True)
+                                      **({"workers": [threads[k]], "allow_other_workers": True} if threads else {}))
                    for k, p in enumerate(picks)]
         out: list = [None] * len(chunks)
         for p, results in zip(picks, self.client.gather(futures)):

@@ -116,7 +116,7 @@ def condition_report(path: str | Path, split: str | None = None) -> ConditionRep
         measured: dict = {}
         check = {"name": name, "condition": cond.to_dict(), **check_condition(house, cond, measured)}
         if not check["all"]:  # what was measured, for the houses that miss (each attribute measured once)
-            measured.update(measure_house(house, [k for k in ("rooms", "roof", "footprint") if k not in measured]))
+            measure_house(house, into=measured)
             check["measured"] = {"rooms": {k: measured["rooms"][k] for k in cond.rooms}, "roof": measured["roof"],
                                  "footprint": measured["footprint"]}
         checks.append(check)

@@ -115,16 +115,27 @@ def _approx_set_metrics(clouds: Sequence[np.ndarray], n_ref: int, n_gen: int, co
     return _scaled("emd", nb, 1e2), info, nb
 
 
-def _connect_soon(config: BenchConfig, wanted: list[str], stack: ExitStack) -> Callable[[], object]:
+def _connect_soon(config: BenchConfig, exact: list[str], stack: ExitStack) -> Callable[[], object]:
     """Start connecting to ``config.scheduler`` now, in a thread (a ``LocalCluster``'s workers
     start beside the point clouds), closed with ``stack``.
+
+    Parameters
+    ----------
+    config : BenchConfig
+        ``scheduler``, ``workers``, ``connect_timeout`` and ``emd_variant`` are used.
+    exact : list of str
+        The exact distances (``cd``, ``emd``) the workers are to warm up.
+    stack : ExitStack
+        Closes the client (and a ``LocalCluster``) when it closes, whether or
+        not the client was ever asked for; a connection still being made is
+        waited for first (at most ``connect_timeout``).
 
     Returns
     -------
     callable
-        Waits for the client and returns it, its workers warming up the exact
-        distances of ``wanted`` since it connected (their futures held until
-        ``stack`` closes); raises what connecting raised (a ``ClusterError``).
+        Waits for the client and returns it, its workers warming up since it
+        connected (their futures held until ``stack`` closes); raises what
+        connecting raised (a ``ClusterError``).
     """
     from housewire_data.format.cluster import dask_client
 
@@ -134,8 +145,7 @@ def _connect_soon(config: BenchConfig, wanted: list[str], stack: ExitStack) -> C
         cm = dask_client(config.scheduler, config.workers, config.connect_timeout)
         client = cm.__enter__()
         try:
-            warming = warm_up_workers(client, [distance_for(w, config.emd_variant) for w in wanted
-                                               if w != "emd" or config.emd_variant != "approxmatch"])
+            warming = warm_up_workers(client, [distance_for(w, config.emd_variant) for w in exact])
         except BaseException:
             cm.__exit__(None, None, None)
             raise
@@ -148,10 +158,12 @@ def _connect_soon(config: BenchConfig, wanted: list[str], stack: ExitStack) -> C
     def close() -> None:  # whatever happens before the client is used, it is closed with the stack
         try:
             cm, _, warming = pending.result()
-        except Exception:  # noqa: BLE001 - raised to the caller by the getter already, or not wanted
+        except BaseException:  # noqa: BLE001 - raised to the caller by the getter already, or not wanted
             return
-        warming.clear()
-        cm.__exit__(None, None, None)
+        try:
+            warming.clear()
+        finally:  # a second Ctrl-C here still stops the cluster
+            cm.__exit__(None, None, None)
 
     stack.callback(close)
     return lambda: pending.result()[1]
@@ -195,7 +207,7 @@ def evaluate(samples: Sequence[tuple[np.ndarray, np.ndarray]], reference: Sequen
         with ExitStack() as stack:
             exact = [m for m in wanted if m != "emd" or config.emd_variant != "approxmatch"]
             # one connection for the run, made while the point clouds are drawn
-            client = _connect_soon(config, wanted, stack) if config.scheduler is not None and exact else None
+            get_client = _connect_soon(config, exact, stack) if config.scheduler is not None and exact else None
             scored, _ = augment_references(reference, config.reference_augment, config.seed)
             n_scored = len(scored)
             clouds = point_clouds(list(scored) + list(samples), config)
@@ -204,7 +216,7 @@ def evaluate(samples: Sequence[tuple[np.ndarray, np.ndarray]], reference: Sequen
                     m, info[metric], nb = _approx_set_metrics(clouds, n_scored, n_gen, config, progress)
                 else:
                     m, info[metric], nb = _set_metrics(metric, clouds, n_scored, n_gen, config, progress,
-                                                       client() if client else None)
+                                                       get_client() if get_client else None)
                 info[metric]["ties"] = nb.ties
                 info[metric]["per_shape"] = per_shape(nb)
                 metrics.update(m)

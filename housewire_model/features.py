@@ -19,6 +19,7 @@ from housewire_data.format.bins import N_BINS, dequantize, quantize
 # N_BINS, quantize and dequantize are the data package's (housewire_data.format.bins), named here too
 __all__ = ["N_BINS", "quantize", "dequantize", "segment_graph", "segment_features"]
 
+
 def segment_graph(lines: np.ndarray) -> np.ndarray:
     """Pairs of segments sharing exactly one vertex, both directions.
 

@@ -120,12 +120,22 @@ def _read_house(path: Path) -> House:
 
 def prefix_tokens(ae, house: House, keep: str, order: str = "semantic", device="cpu",
                   marker_base: int | None = None) -> np.ndarray:
-    """The first tokens of a house: ``keep`` is ``"exterior"`` (its exterior
-    component) or a number of segments.
+    """The first tokens of a house, to complete.
 
-    With ``marker_base`` (a transformer with room-type tokens,
-    :mod:`.roomtokens`) each kept segment that starts a room is preceded by
-    its room's marker segment, as in the sequences the model was trained on.
+    Parameters
+    ----------
+    ae : SegmentAutoencoder
+        Encodes the house.
+    house : House
+    keep : str
+        ``"exterior"`` (its exterior component) or a number of segments.
+    order : str
+        The segment order the model learned.
+    device : str
+    marker_base : int, optional
+        For a transformer with room-type tokens (:mod:`.roomtokens`): each
+        kept segment that starts a room is preceded by its room's marker
+        segment, as in the sequences the model was trained on.
 
     Returns
     -------
@@ -136,7 +146,7 @@ def prefix_tokens(ae, house: House, keep: str, order: str = "semantic", device="
 
     from .autoencoder import segment_tokens
     from .data import collate
-    from .roomtokens import room_starts
+    from .roomtokens import insert_markers, room_starts
 
     house = apply_order(house, order)
     n = len(house.lines)
@@ -152,15 +162,12 @@ def prefix_tokens(ae, house: House, keep: str, order: str = "semantic", device="
     batch = collate([house], ae.cfg.n_bins).to(device)
     with torch.no_grad():
         _, idx, _ = ae.encode(batch)
-    tokens = segment_tokens(idx)[0, :k].cpu().numpy().astype(np.int64)
-    if marker_base is None:
-        return tokens
-    rows = []
-    for t, start in zip(tokens, room_starts(house)[:k]):
-        if start >= 0:
-            rows.append(np.full(tokens.shape[1], marker_base + start, np.int64))
-        rows.append(t)
-    return np.asarray(rows, np.int64).reshape(-1, tokens.shape[1])
+    tokens = segment_tokens(idx)[:, :k]
+    if marker_base is not None:
+        starts = torch.as_tensor(room_starts(house)[:k], device=tokens.device)[None]
+        tokens, _ = insert_markers(tokens, torch.ones(tokens.shape[:2], dtype=torch.bool, device=tokens.device),
+                                   starts, marker_base)
+    return tokens[0].cpu().numpy().astype(np.int64)
 
 
 #: The stage whose checkpoint samples, by the stage before it.

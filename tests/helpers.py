@@ -86,11 +86,10 @@ def log_rows(path):
         return {int(r["step"]): r for r in csv.DictReader(f)}
 
 
-
 def assert_steps_follow_the_teacher(model, state, teacher, flat, cache: bool, tokens_per_segment: int) -> None:
-    """Step a transformer through ``flat`` (B, P) tokens from ``state`` and assert that the logits of
-    every step equal the training forward's ``teacher`` (B, P + 1, V) (the end token masked inside
-    a segment, as sampling masks it) and that the same logits are finite."""
+    """Step a transformer through ``flat`` (B, P) tokens from ``state`` and assert that every step's
+    logits equal the training forward's ``teacher`` (B, P + 1, V), the end token masked inside a
+    segment as sampling masks it: the same entries finite, and those equal within 1e-4."""
     import torch
 
     for p in range(teacher.shape[1]):

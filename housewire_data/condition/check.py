@@ -51,7 +51,8 @@ def house_condition(house: House) -> Condition:
     return Condition(rooms=room_counts(house.room_type), roof=house.roof_style, footprint=footprint)
 
 
-def measure_house(house: House, attributes: Iterable[str] = ("rooms", "roof", "footprint")) -> dict:
+def measure_house(house: House, attributes: Iterable[str] = ("rooms", "roof", "footprint"),
+                  into: dict | None = None) -> dict:
     """What a condition is checked against, measured on the house's geometry.
 
     Parameters
@@ -60,16 +61,20 @@ def measure_house(house: House, attributes: Iterable[str] = ("rooms", "roof", "f
     attributes : iterable of str
         Which of ``rooms``, ``roof`` and ``footprint`` to measure (the roof
         classifier and the footprint are the costly ones).
+    into : dict, optional
+        Measurements already made: those are kept, not made again, and the
+        new ones are added to it.
 
     Returns
     -------
     dict
-        ``rooms``: the counts per class (:func:`room_counts`); ``roof``: the
-        classified style (:func:`classify_roof`); ``footprint``: the bucket
+        ``into`` (or a new dict) with ``rooms``: the counts per class
+        (:func:`room_counts`); ``roof``: the classified style
+        (:func:`classify_roof`); ``footprint``: the bucket
         (:func:`measured_footprint`); for the attributes asked for.
     """
-    want = set(attributes)
-    out: dict = {}
+    out = {} if into is None else into
+    want = [a for a in attributes if a not in out]
     if "rooms" in want:
         out["rooms"] = room_counts(house.room_type)
     if "roof" in want:
@@ -91,7 +96,7 @@ def check_condition(house: House, condition: Condition, measured: dict | None = 
     condition : Condition
     measured : dict, optional
         Measurements of the house already made (:func:`measure_house`); what
-        the condition constrains and it lacks is measured here and added to it.
+        the condition constrains and it lacks is measured and added to it.
 
     Returns
     -------
@@ -100,10 +105,9 @@ def check_condition(house: House, condition: Condition, measured: dict | None = 
         None for an attribute the condition leaves free; ``all`` is whether
         every constrained attribute holds (True for a free condition).
     """
-    m = {} if measured is None else measured
     wanted = [k for k, v in (("rooms", condition.rooms), ("roof", condition.roof),
                              ("footprint", condition.footprint)) if v]
-    m.update(measure_house(house, [k for k in wanted if k not in m]))
+    m = measure_house(house, wanted, into=measured)
     out: dict[str, bool | None] = {"rooms": None, "roof": None, "footprint": None}
     if condition.rooms:
         out["rooms"] = all(m["rooms"][name] == n for name, n in condition.rooms.items())

@@ -77,20 +77,22 @@ def dask_client(scheduler: str, workers: int | None = None,
 _M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3
 _MMAP_THRESHOLD = 32 * 2**20
 _TRIM_THRESHOLD = 64 * 2**20
-_allocator_tuned = False
+_allocator_tuned: bool | None = None  # None: not tried yet in this process
 
 
 def keep_freed_memory() -> bool:
-    """Let glibc's malloc reuse freed blocks of up to 32 MiB instead of unmapping them (once per process).
+    """Let glibc's malloc reuse freed blocks of up to 32 MiB instead of unmapping them (tried once per process).
 
     A Dask nanny starts its worker with ``MALLOC_TRIM_THRESHOLD_=65536``,
     and setting any threshold turns off glibc's growing mmap threshold: each
-    large temporary array (of a bound or an exact distance of the bench, say) is
-    then mapped and faulted in afresh, which made the bench's tasks 20-40 % slower in a Dask
-    worker than in a pool worker (measured: an exact EMD at 1024 points 50
-    against 38 ms, a certificate 19 against 14 ms). Setting the thresholds
-    to the top of glibc's own dynamic range (mmap 32 MiB, trim 64 MiB) gives
-    the pool's speed back. Nothing is done where glibc is not the C library.
+    large temporary array (of a bound or an exact distance of the bench) is
+    then mapped and faulted in afresh, which made the bench's tasks 20-40 %
+    slower in a Dask worker than in a pool worker (measured: an exact EMD at
+    1024 points 50 against 38 ms, a certificate 19 against 14 ms). Setting the
+    thresholds to the top of glibc's own dynamic range (mmap 32 MiB, trim
+    64 MiB) gives the pool's speed back, for the rest of the worker's life:
+    a worker then keeps up to 64 MiB of freed memory for reuse instead of
+    handing it back at once. Nothing is done where glibc is not the C library.
 
     Returns
     -------
@@ -98,7 +100,8 @@ def keep_freed_memory() -> bool:
         Whether the thresholds are set (now or by an earlier call).
     """
     global _allocator_tuned
-    if not _allocator_tuned:
+    if _allocator_tuned is None:
+        _allocator_tuned = False
         try:
             import ctypes
 
@@ -106,5 +109,5 @@ def keep_freed_memory() -> bool:
             _allocator_tuned = bool(libc.mallopt(_M_MMAP_THRESHOLD, _MMAP_THRESHOLD)) and \
                 bool(libc.mallopt(_M_TRIM_THRESHOLD, _TRIM_THRESHOLD))
         except (OSError, AttributeError):
-            _allocator_tuned = False
+            pass
     return _allocator_tuned

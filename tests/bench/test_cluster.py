@@ -154,8 +154,25 @@ def test_balance_covers_every_item_once_within_four_thirds_of_the_best():
         assert max(sum(costs[i] for i in g) for g in groups) <= 4 / 3 * best + 1e-12
 
 
+@pytest.mark.skipif(sys.platform != "linux", reason="glibc's allocator")
 def test_a_worker_keeps_freed_memory_for_reuse():
-    from housewire_data.format.cluster import keep_freed_memory
-
-    assert keep_freed_memory() is (sys.platform == "linux")
-    assert keep_freed_memory() is (sys.platform == "linux")  # once per process; later calls only report
+    # a process started as a Dask nanny starts its workers: each freed 8 MB array is unmapped, and
+    # the next one is faulted in again page by page; after keep_freed_memory the heap reuses it
+    code = (
+        "import resource, numpy as np\n"
+        "from housewire_data.format.cluster import keep_freed_memory\n"
+        "def faults():\n"
+        "    a = resource.getrusage(resource.RUSAGE_SELF).ru_minflt\n"
+        "    for _ in range(40):\n"
+        "        x = np.ones(1_000_000); del x\n"
+        "    return resource.getrusage(resource.RUSAGE_SELF).ru_minflt - a\n"
+        "before = faults()\n"
+        "tuned = keep_freed_memory()\n"
+        "faults()\n"  # the first round under the new thresholds grows the heap once
+        "print(tuned, keep_freed_memory(), before, faults())\n"
+    )
+    r = subprocess.run([sys.executable, "-c", code], env={**dask_env(), "MALLOC_TRIM_THRESHOLD_": "65536"},
+                       capture_output=True, text=True, timeout=120, check=True)
+    tuned, again, before, after = r.stdout.split()
+    assert tuned == again == "True"  # tried once; a later call reports
+    assert int(before) >= 40 * 100 and int(after) <= 100, (before, after)
