@@ -129,13 +129,18 @@ class DaskStatePool:
     def __init__(self, state: PairState, client):
         self.client = client
         self.state = client.scatter(state, broadcast=True, hash=False)
-        self.seconds: dict[int, float] = {}
         self._measured: dict[int, list[float]] = {}  # level -> [seconds, tasks]
         self._threads: list[str] | None = None
         self._asked = 0.0
 
-    def _cost(self, chunk: list[Task]) -> float:
-        return sum(self.seconds.get(level, 4.0 ** level * 1e-3) for level, _, _ in chunk)
+    @property
+    def seconds(self) -> dict[int, float]:
+        """Level to the mean seconds of one of its tasks, as measured so far."""
+        return {level: total / n for level, (total, n) in self._measured.items()}
+
+    @staticmethod
+    def _cost(chunk: list[Task], seconds: dict[int, float]) -> float:
+        return sum(seconds.get(level, 4.0 ** level * 1e-3) for level, _, _ in chunk)
 
     def threads(self) -> list[str]:
         """One worker address per worker thread, as the scheduler last said.
@@ -169,7 +174,8 @@ class DaskStatePool:
             Per chunk, the value of each task.
         """
         threads = self.threads()
-        picks = balance([self._cost(c) for c in chunks], max(1, len(threads)))
+        seconds = self.seconds
+        picks = balance([self._cost(c, seconds) for c in chunks], max(1, len(threads)))
         futures = [self.client.submit(_run_group, [chunks[i] for i in p], state=self.state, pure=False,
                                       **({"workers": [threads[k]], "allow_other_workers": True} if threads else {}))
                    for k, p in enumerate(picks)]
@@ -188,7 +194,6 @@ class DaskStatePool:
         m = self._measured.setdefault(level, [0.0, 0])
         m[0] += seconds
         m[1] += len(chunk)
-        self.seconds[level] = m[0] / m[1]
 
     def close(self) -> None:
         """Release the scattered state (the client stays connected)."""
