@@ -237,3 +237,11 @@ def test_a_prefix_for_a_room_token_model_carries_the_markers_of_training(distinc
         np.testing.assert_array_equal(pre, full[0, : len(pre)].numpy())  # the training sequence's start
     plain = prefix_tokens(ae, house, str(second_room + 1))
     np.testing.assert_array_equal(plain, tokens[0, : second_room + 1].numpy())  # no markers without marker_base
+
+
+def test_the_heldout_loss_reads_a_conditional_checkpoint_with_each_houses_condition(conditional_run,
+                                                                                    distinct_programs):
+    from housewire_model.heldout import heldout_loss
+
+    r = heldout_loss(conditional_run / "transformer" / "last.pt", distinct_programs, "train")
+    assert r.houses == 16 and r.accuracy > 0.8  # its own 16 houses, markers and conditions as in training
