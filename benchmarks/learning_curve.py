@@ -1,7 +1,7 @@
 """The reference model's learning curve: what its samples are worth along a run.
 
     .venv/bin/python benchmarks/learning_curve.py --run RUN [--reference DS] [--split test]
-        [-n 64] [--points 2048] [--temperature 1.0] [--seed 0] [--max-segments S] [--out RUN/curve]
+        [-n 64] [--points 2048] [--temperature 1.0] [--seed 0] [--max-segments S] [--loss-n 128] [--out RUN/curve]
         [--train --data DS --config small [--set KEY=VALUE ...] [--steps N]]
 
 With ``--train`` it first runs ``hwire train --data DS -o RUN --config ...
@@ -11,14 +11,20 @@ transformer snapshot every 1,000 steps). Then, for every transformer snapshot
 (``RUN/transformer/snapshots/step-*.pt``) and the last checkpoint, it samples
 ``-n`` houses with ``hwire sample`` and benches them with ``hwire bench
 --metrics cd,cvp,kld`` against the reference split (default: the dataset the
-run was trained on, its test split). Each point is kept in ``OUT/curve.json``,
-so a rerun evaluates only new snapshots.
+run was trained on, its test split), and measures the transformer's
+teacher-forced loss on the first ``--loss-n`` houses of that split
+(:func:`housewire_model.heldout.heldout_loss`): where it turns up while the
+training loss still falls, the run is memorizing its houses. Each point is
+kept in ``OUT/curve.json``, so a rerun evaluates only new snapshots. A run
+started from another run's checkpoint (``hwire train transformer --init``)
+continues that run's curve: the checkpoint is its first point, and its steps
+and minutes count on from it.
 
 It prints one row per point and plots, against training time (both stages,
 the autoencoder first), COV-CD, MMD-CD, 1-NN-CD, 2L/3L-CVP, the component
-KLD, the share of sampled sequences that decode to valid houses, and from the
-training logs the autoencoder's exact bins and the transformer's token
-accuracy (``OUT/learning_curve.png``).
+KLD, the share of sampled sequences that decode to valid houses, the held-out
+and training losses, and from the training logs the autoencoder's exact bins
+and the transformer's token accuracy (``OUT/learning_curve.png``).
 """
 
 from __future__ import annotations
@@ -32,7 +38,7 @@ import sys
 from pathlib import Path
 
 HWIRE = [sys.executable, "-m", "hwire"]
-KEYS = ("COV-CD", "MMD-CD", "1-NN-CD", "2L-CVP", "3L-CVP", "KLD")
+KEYS = ("COV-CD", "MMD-CD", "1-NN-CD", "2L-CVP", "3L-CVP", "KLD", "heldout_loss")
 
 
 def _hwire(*args) -> None:
@@ -50,31 +56,63 @@ def _log(path: Path) -> list[dict[str, float]]:
         return [{k: float(v) for k, v in row.items() if v not in ("", None)} for row in csv.DictReader(f)]
 
 
+def _run_of(path: Path) -> Path:
+    """The run directory of a transformer checkpoint (RUN/transformer/last.pt or RUN/transformer/snapshots/*.pt)."""
+    return path.parents[2] if path.parent.name == "snapshots" else path.parents[1]
+
+
 def _checkpoint_info(path: Path) -> dict:
+    """Step and training seconds of a transformer checkpoint, counted from the start of its first run: a run
+    started from another run's checkpoint (``hwire train transformer --init``) continues that run's count."""
     import torch
 
     ck = torch.load(path, map_location="cpu", weights_only=True)
-    return {"step": int(ck["step"]), "elapsed": float(ck.get("elapsed", float("nan"))),
-            "dataset": ck.get("dataset")}
+    info = {"step": int(ck["step"]), "elapsed": float(ck.get("elapsed", float("nan"))),
+            "dataset": ck.get("dataset"), "root": _run_of(path)}
+    origin = _origin(path, ck)
+    if origin is not None:
+        first = _checkpoint_info(origin)
+        info.update(step=info["step"] + first["step"], elapsed=info["elapsed"] + first["elapsed"],
+                    root=first["root"])
+    return info
+
+
+def _origin(path: Path, ck: dict | None = None) -> Path | None:
+    """The checkpoint a transformer run was started from (``--init``), if it was and it is still there."""
+    import torch
+
+    ck = torch.load(path, map_location="cpu", weights_only=True) if ck is None else ck
+    src = (ck.get("autoencoder") or {}).get("from")
+    return Path(src) if src and Path(src).exists() else None
 
 
 def _points(run: Path) -> list[Path]:
-    """The transformer checkpoints to evaluate, by step."""
+    """The transformer checkpoints to evaluate, by step: the one the run started from (if any), its snapshots and
+    its last checkpoint."""
     snaps = sorted((run / "transformer" / "snapshots").glob("step-*.pt"))
     last = run / "transformer" / "last.pt"
-    return snaps + ([last] if last.exists() else [])
+    points = snaps + ([last] if last.exists() else [])
+    origin = _origin(points[0]) if points else None
+    return ([origin] if origin is not None else []) + points
 
 
 def evaluate_point(ckpt: Path, work: Path, reference: Path, split: str, n: int, points: int, temperature: float,
-                   seed: int, max_segments: int | None = None) -> dict:
-    """Sample ``n`` houses from one checkpoint and bench them; the metrics and the valid share."""
-    samples = work / f"samples-{ckpt.stem}"
-    report = work / f"bench-{ckpt.stem}.json"
+                   seed: int, max_segments: int | None = None, loss_n: int = 128, name: str | None = None) -> dict:
+    """Sample ``n`` houses from one checkpoint and bench them; the metrics, the valid share and the
+    teacher-forced loss on the first ``loss_n`` houses of the reference split (``heldout_loss``)."""
+    from housewire_model.heldout import heldout_loss
+
+    name = name or ckpt.stem
+    samples = work / f"samples-{name}"
+    report = work / f"bench-{name}.json"
     limit = ["--max-segments", max_segments] if max_segments else []
     _hwire("sample", "--checkpoint", ckpt, "-n", n, "-o", samples, "--temperature", temperature, "--seed", seed,
            "-q", "--overwrite", *limit)
     manifest = json.loads((samples / "manifest.json").read_text())
     row = {"valid": 100.0 * manifest["written"] / manifest["requested"]}
+    if loss_n:
+        held = heldout_loss(ckpt, reference, split, n=loss_n)
+        row.update({"heldout_loss": held.loss, "heldout_accuracy": 100.0 * held.accuracy})
     if manifest["written"]:
         _hwire("bench", samples, "--reference", reference, "--split", split, "--points", points,
                "--metrics", "cd,cvp,kld", "--json", report)
@@ -83,25 +121,49 @@ def evaluate_point(ckpt: Path, work: Path, reference: Path, split: str, n: int, 
 
 
 def learning_curve(run: Path, reference: Path | None, split: str, n: int, points: int, temperature: float,
-                   seed: int, out: Path, max_segments: int | None = None) -> list[dict]:
-    """Evaluate every transformer checkpoint of ``run`` not yet in ``out/curve.json``; return all points."""
+                   seed: int, out: Path, max_segments: int | None = None, loss_n: int = 128) -> list[dict]:
+    """Evaluate every transformer checkpoint of ``run`` not yet in ``out/curve.json``; return all points.
+
+    A run started from another run's checkpoint (``--init``) has that checkpoint as its first point, and its
+    steps and minutes go on from it (the minutes from the first run's autoencoder on)."""
     out.mkdir(parents=True, exist_ok=True)
     store = out / "curve.json"
     done = json.loads(store.read_text()) if store.exists() else {}
-    ae_log = _log(run / "autoencoder" / "log.csv")
-    ae_seconds = ae_log[-1]["seconds"] if ae_log else 0.0
     for ckpt in _points(run):
         info = _checkpoint_info(ckpt)
         key = f"{info['step']}"
         if key in done:
             continue
         ref = reference or Path(info["dataset"])
-        row = evaluate_point(ckpt, out, ref, split, n, points, temperature, seed, max_segments)
+        ae_log = _log(info["root"] / "autoencoder" / "log.csv")
+        ae_seconds = ae_log[-1]["seconds"] if ae_log else 0.0
+        row = evaluate_point(ckpt, out, ref, split, n, points, temperature, seed, max_segments, loss_n,
+                             name=f"step-{info['step']:06d}")
         done[key] = {"step": info["step"], "minutes": (ae_seconds + info["elapsed"]) / 60, **row}
         tmp = store.with_suffix(".json.tmp")
         tmp.write_text(json.dumps(done, indent=2) + "\n")
         os.replace(tmp, store)
     return sorted(done.values(), key=lambda r: r["step"])
+
+
+def _training_logs(run: Path) -> tuple[list[dict], list[dict]]:
+    """The autoencoder's and the transformer's training log rows, ``minutes`` from the start of the first run (a
+    run started from another's checkpoint follows that run's rows up to the checkpoint)."""
+    last = run / "transformer" / "last.pt"
+    snaps = sorted((run / "transformer" / "snapshots").glob("step-*.pt"))
+    probe = last if last.exists() else (snaps[0] if snaps else None)
+    origin = _origin(probe) if probe is not None else None
+    if origin is None:
+        ae = _log(run / "autoencoder" / "log.csv")
+        ae_end = ae[-1]["seconds"] if ae else 0.0
+        tf = [{**r, "minutes": (ae_end + r["seconds"]) / 60} for r in _log(run / "transformer" / "log.csv")]
+        return [{**r, "minutes": r["seconds"] / 60} for r in ae], tf
+    first = _checkpoint_info(origin)
+    ae, tf = _training_logs(_run_of(origin))
+    tf = [r for r in tf if r["step"] < first["step"]]
+    start = (first["elapsed"] + (_log(first["root"] / "autoencoder" / "log.csv") or [{"seconds": 0.0}])[-1]["seconds"])
+    return ae, tf + [{**r, "step": r["step"] + first["step"], "minutes": (start + r["seconds"]) / 60}
+                     for r in _log(run / "transformer" / "log.csv")]
 
 
 def plot(run: Path, rows: list[dict], path: Path) -> None:
@@ -110,16 +172,14 @@ def plot(run: Path, rows: list[dict], path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    ae, tf = _log(run / "autoencoder" / "log.csv"), _log(run / "transformer" / "log.csv")
-    ae_end = ae[-1]["seconds"] / 60 if ae else 0.0
+    ae, tf = _training_logs(run)
     x = [r["minutes"] for r in rows]
     fig, axes = plt.subplots(2, 3, figsize=(13, 7.5))
     ax = axes[0, 0]
     if ae:
-        ax.plot([r["seconds"] / 60 for r in ae], [100 * r["exact_bins"] for r in ae], label="autoencoder exact bins")
+        ax.plot([r["minutes"] for r in ae], [100 * r["exact_bins"] for r in ae], label="autoencoder exact bins")
     if tf:
-        ax.plot([ae_end + r["seconds"] / 60 for r in tf], [100 * r["accuracy"] for r in tf],
-                label="transformer token accuracy")
+        ax.plot([r["minutes"] for r in tf], [100 * r["accuracy"] for r in tf], label="transformer token accuracy")
     ax.set_title("training batches (%)")
     panels = [
         (axes[0, 1], ("COV-CD", "1-NN-CD"), "COV-CD, 1-NN-CD (%)", (40, 75)),
@@ -134,14 +194,15 @@ def plot(run: Path, rows: list[dict], path: Path) -> None:
             ax.axhline(t, color="grey", lw=0.6, ls="--")
         ax.set_title(title)
     ax = axes[1, 2]
-    ax.axis("off")
-    last = rows[-1] if rows else {}
-    ax.text(0, 1, "\n".join([f"{run}", f"last point: step {last.get('step', '-')}", *(
-        f"{k}: {last[k]:.2f}" for k in ("valid", *KEYS) if k in last)]), va="top", family="monospace", fontsize=9)
-    for ax in axes.flat[:5]:
+    if tf:
+        ax.plot([r["minutes"] for r in tf], [r["loss"] for r in tf], lw=0.5, alpha=0.6, label="training batches")
+    ax.plot(x, [r.get("heldout_loss", float("nan")) for r in rows], "o-", label="held-out houses")
+    ax.set_title("transformer loss (nats a token)")
+    for ax in axes.flat:
         ax.set_xlabel("training minutes (autoencoder, then transformer)")
         ax.legend(fontsize=8)
         ax.grid(alpha=0.3)
+    fig.suptitle(f"{run}: last point at step {rows[-1]['step'] if rows else '-'}", fontsize=10)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
@@ -158,6 +219,8 @@ def main(argv=None) -> int:
     p.add_argument("--temperature", type=float, default=1.0)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--max-segments", type=int, default=None, help="Stop sampled houses here (default: the model's).")
+    p.add_argument("--loss-n", type=int, default=128,
+                   help="Reference houses the held-out loss is measured on at each point (0: none).")
     p.add_argument("--out", type=Path, default=None, help="Default: RUN/curve.")
     p.add_argument("--train", action="store_true", help="Train (or resume) the run first.")
     p.add_argument("--data", type=Path, default=Path("dataset"))
@@ -173,11 +236,13 @@ def main(argv=None) -> int:
             args += ["--steps", a.steps]
         _hwire(*args)
     out = a.out or a.run / "curve"
-    rows = learning_curve(a.run, a.reference, a.split, a.n, a.points, a.temperature, a.seed, out, a.max_segments)
-    print(f"{'step':>7} {'minutes':>8} {'valid':>6} " + " ".join(f"{k:>8}" for k in KEYS))
+    rows = learning_curve(a.run, a.reference, a.split, a.n, a.points, a.temperature, a.seed, out, a.max_segments,
+                          a.loss_n)
+    print(f"{'step':>7} {'minutes':>8} {'valid':>6} " + " ".join(f"{k.replace('heldout_loss', 'held-out'):>8}"
+                                                                 for k in KEYS))
     for r in rows:
         print(f"{r['step']:>7} {r['minutes']:>8.1f} {r['valid']:>6.1f} "
-              + " ".join(f"{r[k]:>8.2f}" if k in r else f"{'-':>8}" for k in KEYS))
+              + " ".join(f"{r[k]:>8.{3 if k == 'heldout_loss' else 2}f}" if k in r else f"{'-':>8}" for k in KEYS))
     plot(a.run, rows, out / "learning_curve.png")
     print(f"wrote {out / 'curve.json'} and {out / 'learning_curve.png'}")
     return 0
