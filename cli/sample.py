@@ -40,10 +40,13 @@ __all__ = ["sample_cmd"]
               help="One condition per sample: JSON lines (a condition's JSON, or a string in the language).")
 @click.option("--guidance", type=float, default=1.0, show_default=True,
               help="Classifier-free guidance: 1 conditional, 0 unconditional, above 1 stronger.")
+@click.option("--tries", type=click.IntRange(min=1), default=1, show_default=True,
+              help="With a condition: draw each house up to this many times until it obeys (rejection sampling; "
+              "the manifest's 'rejection' counts the draws).")
 @click.option("--dry-run", is_flag=True, help="Print the parsed condition(s) as JSON and exit (no checkpoint needed).")
 @click.option("--quiet", "-q", is_flag=True)
 def sample_cmd(checkpoint, count, out, temperature, top_k, top_p, seed, batch, device, max_segments, prefix, keep,
-               no_cache, overwrite, condition, condition_file, guidance, dry_run, quiet):
+               no_cache, overwrite, condition, condition_file, guidance, tries, dry_run, quiet):
     """Sample houses into OUT: published-layout files, a format v1 copy in
     OUT/v1, and OUT/manifest.json (read by ``hwire bench OUT``)."""
     from housewire_model.generate import sample_houses
@@ -55,9 +58,14 @@ def sample_cmd(checkpoint, count, out, temperature, top_k, top_p, seed, batch, d
         r = sample_houses(checkpoint, count, out, temperature=temperature, top_k=top_k, seed=seed, batch=batch,
                           device=device, prefix=prefix, keep=keep, max_segments=max_segments, cache=not no_cache,
                           progress=show_progress(quiet), overwrite=overwrite, top_p=top_p, conditions=conditions,
-                          guidance=guidance)
+                          guidance=guidance, tries=tries)
     click.echo(f"wrote {r.written} houses to {out} in {r.seconds:.1f} s"
                + (f"; {len(r.invalid)} sequences decoded to no valid house (listed in {out}/manifest.json)" if r.invalid else ""))
+    if r.rejection:
+        j = r.rejection
+        kept = sum(h["obeys"] for h in j["per_house"])
+        click.echo(f"{kept} of {count} houses obey their condition; {j['obeyed']} of {j['draws']} draws obeyed "
+                   f"({100.0 * j['obeyed'] / j['draws']:.1f} %, the model's own rate)")
 
 
 def _read_conditions(text, path, dry_run: bool):

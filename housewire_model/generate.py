@@ -43,6 +43,7 @@ class SampleReport:
     written: int
     invalid: list[dict[str, Any]] = field(default_factory=list)
     seconds: float = 0.0
+    rejection: dict[str, Any] | None = None  # with tries > 1: the manifest's "rejection"
 
 
 def unify_by_code(tokens: np.ndarray, bins: np.ndarray) -> np.ndarray:
@@ -283,6 +284,7 @@ def sample_houses(
     top_p: float | None = None,
     conditions=None,
     guidance: float = 1.0,
+    tries: int = 1,
 ) -> SampleReport:
     """Sample ``n`` houses into ``out`` (see the module docstring).
 
@@ -298,7 +300,13 @@ def sample_houses(
     ``conditions`` (a conditional checkpoint): one
     :class:`~housewire_data.condition.Condition` (or its dict) for every
     sample, or one per sample; ``guidance`` the classifier-free guidance scale
-    (1: conditional, 0: unconditional).
+    (1: conditional, 0: unconditional). ``tries`` above 1 draws each house
+    again, up to that many times, until it satisfies its condition as
+    ``hwire bench --conditions`` checks it (rejection sampling: the houses
+    kept are the model's own, given that they obey); a house that never does
+    is written from its last valid draw. The manifest's ``rejection`` then
+    says, per house, how many draws it took and whether it obeys, and how
+    many draws obeyed in all (the model's own obedience).
     """
     import time
 
@@ -324,6 +332,10 @@ def sample_houses(
     if conditions is None and guidance != 1.0:
         raise UsageError("--guidance steers towards a condition: give --condition or --condition-file")
     cond_dicts, cond_values = _conditions(ck, conditions, n)
+    if tries < 1:
+        raise UsageError(f"--tries {tries}: give at least 1")
+    if tries > 1 and cond_dicts is None:
+        raise UsageError("--tries draws again until a house obeys its condition: give --condition or --condition-file")
     model, order, top_k, extra, draw = _sampler(ck, device, temperature, top_k, top_p, max_segments, pre, cache,
                                                 guidance)
     out = Path(out)
@@ -333,26 +345,33 @@ def sample_houses(
     files: list[str] = []
     written_conditions: list[dict[str, Any]] = []
     bar = tqdm(total=n, desc="sample", unit="house", disable=not progress)
-    k = 0
-    while len(houses) + len(invalid) < n:
-        b = min(batch, n - len(houses) - len(invalid))
-        g = torch.Generator(device=device).manual_seed(int(np.random.SeedSequence([seed, k]).generate_state(1)[0]))
-        first = len(houses) + len(invalid)
-        decoded, lengths = draw(b, g, None if cond_values is None else cond_values[first: first + b])
-        for i, d in enumerate(decoded):
-            index = len(houses) + len(invalid)
-            cond = {} if cond_dicts is None else {"condition": cond_dicts[index]}
-            if d.house is None:
-                invalid.append({"index": index, "batch": k, "row": i, "segments": int(lengths[i]), "reason": d.problem,
-                                **cond})
-            else:
-                if cond_dicts is not None:
-                    written_conditions.append(cond_dicts[index])
-                files.append(f"{index:05d}.npz")
-                write_official_file(out / files[-1], d.house.vertices, d.house.lines)
-                houses.append(d.house)
-            bar.update(1)
-        k += 1
+    if tries > 1:
+        outcomes, rejection = _draw_until_obeyed(draw, n, batch, seed, tries, cond_dicts, cond_values, bar,
+                                                 device)
+        extra = {**extra, "rejection": rejection}
+    else:
+        outcomes = {}
+        k = 0
+        while len(outcomes) < n:
+            b = min(batch, n - len(outcomes))
+            g = torch.Generator(device=device).manual_seed(int(np.random.SeedSequence([seed, k]).generate_state(1)[0]))
+            first = len(outcomes)
+            decoded, lengths = draw(b, g, None if cond_values is None else cond_values[first: first + b])
+            for i, d in enumerate(decoded):
+                outcomes[first + i] = (d, k, i, int(lengths[i]))
+                bar.update(1)
+            k += 1
+    for index in range(n):
+        d, k, i, length = outcomes[index]
+        cond = {} if cond_dicts is None else {"condition": cond_dicts[index]}
+        if d.house is None:
+            invalid.append({"index": index, "batch": k, "row": i, "segments": length, "reason": d.problem, **cond})
+        else:
+            if cond_dicts is not None:
+                written_conditions.append(cond_dicts[index])
+            files.append(f"{index:05d}.npz")
+            write_official_file(out / files[-1], d.house.vertices, d.house.lines)
+            houses.append(d.house)
     bar.close()
     write_dataset(out / "v1", {SAMPLES_SPLIT: HouseSet.from_houses(houses, order)},
                   parameters={"checkpoint": str(checkpoint.resolve()), "seed": seed})
@@ -364,4 +383,50 @@ def sample_houses(
         **({"conditions": written_conditions} if cond_dicts is not None else {}),
     )
     write_samples_manifest(out, manifest)
-    return SampleReport(out, len(houses), invalid, time.perf_counter() - t0)
+    return SampleReport(out, len(houses), invalid, time.perf_counter() - t0, extra.get("rejection"))
+
+
+def _draw_until_obeyed(draw, n: int, batch: int, seed: int, tries: int, cond_dicts: list, cond_values: np.ndarray,
+                       bar, device="cpu") -> tuple[dict[int, tuple], dict[str, Any]]:
+    """Rejection sampling: each house drawn until it decodes to a valid house that satisfies its condition, at
+    most ``tries`` times. Batches hold the houses still drawing, lowest index first; batch ``k`` draws from a
+    generator seeded with ``(seed, k)``, so the same seed and batch size give the same houses.
+
+    Returns
+    -------
+    outcomes : dict
+        Index to ``(Decoded, batch, row, segments)`` of the draw kept: the first that obeys, else the last valid
+        one, else the last.
+    rejection : dict
+        ``tries``, ``draws`` (in all), ``obeyed`` (draws that satisfied their condition), and per house (in index
+        order) ``per_house``: ``{"draws": int, "obeys": bool}``.
+    """
+    import torch
+
+    from housewire_data.condition import Condition, check_condition
+
+    wanted = [Condition.from_dict(c) if c is not None else Condition() for c in cond_dicts]
+    pending = list(range(n))
+    used = [0] * n
+    kept: dict[int, tuple] = {}
+    obeys = [False] * n
+    draws = obeyed = 0
+    k = 0
+    while pending:
+        rows = pending[:batch]
+        g = torch.Generator(device=device).manual_seed(int(np.random.SeedSequence([seed, k]).generate_state(1)[0]))
+        decoded, lengths = draw(len(rows), g, cond_values[rows])
+        for i, (index, d) in enumerate(zip(rows, decoded)):
+            used[index] += 1
+            draws += 1
+            ok = d.house is not None and bool(check_condition(d.house, wanted[index])["all"])
+            obeyed += ok
+            if ok or d.house is not None or index not in kept or kept[index][0].house is None:
+                kept[index] = (d, k, i, int(lengths[i]))
+            if ok or used[index] == tries:
+                obeys[index] = ok
+                pending.remove(index)
+                bar.update(1)
+        k += 1
+    return kept, {"tries": tries, "draws": draws, "obeyed": obeyed,
+                  "per_house": [{"draws": used[i], "obeys": obeys[i]} for i in range(n)]}

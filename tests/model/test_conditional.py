@@ -245,3 +245,43 @@ def test_the_heldout_loss_reads_a_conditional_checkpoint_with_each_houses_condit
 
     r = heldout_loss(conditional_run / "transformer" / "last.pt", distinct_programs, "train")
     assert r.houses == 16 and r.accuracy > 0.8  # its own 16 houses, markers and conditions as in training
+
+
+def test_rejection_sampling_keeps_drawing_until_a_house_obeys_and_the_bench_agrees(conditional_run, distinct_programs,
+                                                                                    tmp_path):
+    import json
+
+    from housewire_bench.conditions import condition_report
+    from housewire_model.generate import sample_houses
+
+    hs = read_dataset(distinct_programs, "train")
+    conditions = [Condition(house_condition(hs[i]).rooms) for i in range(8)]
+    kw = dict(conditions=conditions, temperature=1.5, batch=4, seed=3, progress=False, device="cpu")
+    once = sample_houses(conditional_run, 8, tmp_path / "once", **kw)
+    assert once.rejection is None
+    r = sample_houses(conditional_run, 8, tmp_path / "again", tries=6, **kw)
+    j = r.rejection
+    per = j["per_house"]
+    assert j["tries"] == 6 and j["draws"] == sum(h["draws"] for h in per) and 0 <= j["obeyed"] <= j["draws"]
+    assert all(1 <= h["draws"] <= 6 and (h["obeys"] or h["draws"] == 6) for h in per)
+    # a house that obeys stopped at the draw that obeyed: one obeying draw per obeying house
+    assert j["obeyed"] == sum(h["obeys"] for h in per)
+    first = condition_report(tmp_path / "once")
+    kept = condition_report(tmp_path / "again")
+    assert kept.accuracy["rooms"] >= first.accuracy["rooms"]
+    # what the manifest says obeys is what hwire bench --conditions measures on the written houses
+    written = json.loads((tmp_path / "again" / "manifest.json").read_text())["files"]
+    obeys = [per[int(f[:5])]["obeys"] for f in written]
+    assert [h["all"] for h in kept.checks] == obeys
+    # the same seed gives the same houses
+    sample_houses(conditional_run, 8, tmp_path / "third", tries=6, **kw)
+    for f in written:
+        assert (tmp_path / "third" / f).read_bytes() == (tmp_path / "again" / f).read_bytes()
+
+
+def test_tries_need_a_condition(conditional_run, tmp_path):
+    from housewire_data.format.errors import UsageError
+    from housewire_model.generate import sample_houses
+
+    with pytest.raises(UsageError, match="--tries"):
+        sample_houses(conditional_run, 2, tmp_path / "s", tries=3, progress=False, device="cpu")
