@@ -2,6 +2,7 @@
 
     .venv/bin/python benchmarks/learning_curve.py --run RUN [--reference DS] [--split test]
         [-n 64] [--points 2048] [--temperature 1.0] [--seed 0] [--max-segments S] [--loss-n 128] [--out RUN/curve]
+        [--snapshots-only]
         [--train --data DS --config small [--set KEY=VALUE ...] [--steps N]]
 
 With ``--train`` it first runs ``hwire train --data DS -o RUN --config ...
@@ -86,13 +87,14 @@ def _origin(path: Path, ck: dict | None = None) -> Path | None:
     return Path(src) if src and Path(src).exists() else None
 
 
-def _points(run: Path) -> list[Path]:
+def _points(run: Path, last: bool = True) -> list[Path]:
     """The transformer checkpoints to evaluate, by step: the one the run started from (if any), its snapshots and
-    its last checkpoint."""
+    (with ``last``) its last checkpoint."""
     snaps = sorted((run / "transformer" / "snapshots").glob("step-*.pt"))
-    last = run / "transformer" / "last.pt"
-    points = snaps + ([last] if last.exists() else [])
-    origin = _origin(points[0]) if points else None
+    final = run / "transformer" / "last.pt"
+    points = snaps + ([final] if last and final.exists() else [])
+    probe = snaps + ([final] if final.exists() else [])
+    origin = _origin(probe[0]) if probe else None
     return ([origin] if origin is not None else []) + points
 
 
@@ -121,7 +123,8 @@ def evaluate_point(ckpt: Path, work: Path, reference: Path, split: str, n: int, 
 
 
 def learning_curve(run: Path, reference: Path | None, split: str, n: int, points: int, temperature: float,
-                   seed: int, out: Path, max_segments: int | None = None, loss_n: int = 128) -> list[dict]:
+                   seed: int, out: Path, max_segments: int | None = None, loss_n: int = 128,
+                   last: bool = True) -> list[dict]:
     """Evaluate every transformer checkpoint of ``run`` not yet in ``out/curve.json``; return all points.
 
     A run started from another run's checkpoint (``--init``) has that checkpoint as its first point, and its
@@ -129,7 +132,7 @@ def learning_curve(run: Path, reference: Path | None, split: str, n: int, points
     out.mkdir(parents=True, exist_ok=True)
     store = out / "curve.json"
     done = json.loads(store.read_text()) if store.exists() else {}
-    for ckpt in _points(run):
+    for ckpt in _points(run, last):
         info = _checkpoint_info(ckpt)
         key = f"{info['step']}"
         if key in done:
@@ -222,6 +225,8 @@ def main(argv=None) -> int:
     p.add_argument("--loss-n", type=int, default=128,
                    help="Reference houses the held-out loss is measured on at each point (0: none).")
     p.add_argument("--out", type=Path, default=None, help="Default: RUN/curve.")
+    p.add_argument("--snapshots-only", action="store_true",
+                   help="Leave out RUN/transformer/last.pt (a run still training: its last checkpoint moves).")
     p.add_argument("--train", action="store_true", help="Train (or resume) the run first.")
     p.add_argument("--data", type=Path, default=Path("dataset"))
     p.add_argument("--config", default="small")
@@ -237,7 +242,7 @@ def main(argv=None) -> int:
         _hwire(*args)
     out = a.out or a.run / "curve"
     rows = learning_curve(a.run, a.reference, a.split, a.n, a.points, a.temperature, a.seed, out, a.max_segments,
-                          a.loss_n)
+                          a.loss_n, last=not a.snapshots_only)
     print(f"{'step':>7} {'minutes':>8} {'valid':>6} " + " ".join(f"{k.replace('heldout_loss', 'held-out'):>8}"
                                                                  for k in KEYS))
     for r in rows:

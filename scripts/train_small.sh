@@ -1,8 +1,12 @@
 #!/usr/bin/env bash
-# Reproduces checkpoints/synthetic-small.pt: 2,400 synthetic plans (seed 13), built with the defaults
-# (hip roofs, semantic order, 9:1 split), the small preset trained for 4,000 + 4,000 steps on the 2,170 training houses
-# (about 1 hour on an idle 2-core CPU, 2 hours shared; a killed run continues where it stopped), the learning curve of
-# its snapshots benched against the 230 test houses, and the last checkpoint packed (float16).
+# Reproduces checkpoints/synthetic-small.pt in two stages.
+#  1. 2,400 synthetic plans (seed 13), built with the defaults (hip roofs, semantic order, 9:1 split); the small
+#     preset trained for 4,000 + 4,000 steps on their 2,170 training houses (about 1 hour on an idle 2-core CPU).
+#     Its held-out loss is lowest at transformer step 3,000: after that it memorizes its 2,170 houses.
+#  2. 12,000 more plans (seed 113: 10,848 training houses, five times as many); the transformer of stage 1 at step
+#     3,000 trained on for 5,000 steps at a peak rate of 1e-3 (hwire train transformer --init), its autoencoder kept.
+# Then the learning curve of both stages (64 samples at every 1,000 steps, benched against stage 1's 230 test houses,
+# with the held-out loss), and the last checkpoint packed (float16). A killed run continues where it stopped.
 #
 #   bash scripts/train_small.sh [RUN_DIR]        (default runs/synthetic-small)
 set -euo pipefail
@@ -12,7 +16,14 @@ OUT=${1:-runs/synthetic-small}
 mkdir -p "$OUT"
 [ -f "$OUT/plans/.done" ] || { $HW synth-plans -n 2400 -o "$OUT/plans" --seed 13 2>/dev/null && touch "$OUT/plans/.done"; }
 $HW build-dataset "$OUT/plans" -o "$OUT/dataset" --seed 13 2>/dev/null
-$PY benchmarks/learning_curve.py --train --data "$OUT/dataset" --run "$OUT/run" --config small --steps 4000 -n 64 --points 2048
-$HW pack "$OUT/run/transformer/last.pt" -o checkpoints/synthetic-small.pt \
-  --note "dataset=hwire synth-plans -n 2400 --seed 13; hwire build-dataset --seed 13 (defaults)" \
+$HW train --data "$OUT/dataset" -o "$OUT/run" --config small --steps 4000 --resume -q
+[ -f "$OUT/more-plans/.done" ] || { $HW synth-plans -n 12000 -o "$OUT/more-plans" --seed 113 2>/dev/null && touch "$OUT/more-plans/.done"; }
+$HW build-dataset "$OUT/more-plans" -o "$OUT/more" --seed 113 2>/dev/null
+$HW train transformer --data "$OUT/more" -o "$OUT/run2" --init "$OUT/run/transformer/snapshots/step-003000.pt" \
+  --set train_transformer.lr=1e-3 --steps 5000 --resume -q
+$PY benchmarks/learning_curve.py --run "$OUT/run" --reference "$OUT/dataset" -n 64 --points 2048
+$PY benchmarks/learning_curve.py --run "$OUT/run2" --reference "$OUT/dataset" -n 64 --points 2048
+$HW pack "$OUT/run2/transformer/last.pt" -o checkpoints/synthetic-small.pt \
+  --note "dataset=hwire synth-plans -n 12000 --seed 113; hwire build-dataset --seed 113 (defaults)" \
+  --note "started_from=the small preset's transformer at step 3000 on hwire synth-plans -n 2400 --seed 13 (4000 + 4000 steps)" \
   --note "recipe=bash scripts/train_small.sh"
