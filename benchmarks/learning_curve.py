@@ -62,7 +62,7 @@ def _run_of(path: Path) -> Path:
     return path.parents[2] if path.parent.name == "snapshots" else path.parents[1]
 
 
-def _checkpoint_info(path: Path) -> dict:
+def _checkpoint_info(path: Path, seen: frozenset = frozenset()) -> dict:
     """Step and training seconds of a transformer checkpoint, counted from the start of its first run: a run
     started from another run's checkpoint (``hwire train transformer --init``) continues that run's count."""
     import torch
@@ -71,8 +71,10 @@ def _checkpoint_info(path: Path) -> dict:
     info = {"step": int(ck["step"]), "elapsed": float(ck.get("elapsed", float("nan"))),
             "dataset": ck.get("dataset"), "root": _run_of(path)}
     origin = _origin(path, ck)
+    if origin is not None and origin.resolve() in seen | {path.resolve()}:
+        sys.exit(f"{path}: started from {origin}, which started from it (a cycle of --init)")
     if origin is not None:
-        first = _checkpoint_info(origin)
+        first = _checkpoint_info(origin, seen | {path.resolve()})
         info.update(step=info["step"] + first["step"], elapsed=info["elapsed"] + first["elapsed"],
                     root=first["root"])
     return info
@@ -113,7 +115,9 @@ def evaluate_point(ckpt: Path, work: Path, reference: Path, split: str, n: int, 
     manifest = json.loads((samples / "manifest.json").read_text())
     row = {"valid": 100.0 * manifest["written"] / manifest["requested"]}
     if loss_n:
-        held = heldout_loss(ckpt, reference, split, n=loss_n)
+        import torch
+
+        held = heldout_loss(ckpt, reference, split, n=loss_n, device="cuda" if torch.cuda.is_available() else "cpu")
         row.update({"heldout_loss": held.loss, "heldout_accuracy": 100.0 * held.accuracy})
     if manifest["written"]:
         _hwire("bench", samples, "--reference", reference, "--split", split, "--points", points,

@@ -64,8 +64,9 @@ def sample_cmd(checkpoint, count, out, temperature, top_k, top_p, seed, batch, d
     if r.rejection:
         j = r.rejection
         kept = sum(h["obeys"] for h in j["per_house"])
-        click.echo(f"{kept} of {count} houses obey their condition; {j['obeyed']} of {j['draws']} draws obeyed "
-                   f"({100.0 * j['obeyed'] / j['draws']:.1f} %, the model's own rate)")
+        click.echo(f"{kept} of {count} houses obey their condition after {j['draws']} draws; "
+                   f"{j['first_obeyed']} of {count} first draws obeyed "
+                   f"({100.0 * j['first_obeyed'] / count:.1f} %, the model's own rate)")
 
 
 def _read_conditions(text, path, dry_run: bool):

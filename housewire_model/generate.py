@@ -390,7 +390,8 @@ def _draw_until_obeyed(draw, n: int, batch: int, seed: int, tries: int, cond_dic
                        bar, device="cpu") -> tuple[dict[int, tuple], dict[str, Any]]:
     """Rejection sampling: each house drawn until it decodes to a valid house that satisfies its condition, at
     most ``tries`` times. Batches hold the houses still drawing, lowest index first; batch ``k`` draws from a
-    generator seeded with ``(seed, k)``, so the same seed and batch size give the same houses.
+    generator seeded with ``(seed, k)``, so the same seed, batch size and ``tries`` give the same houses (a
+    house's first draw is not the one ``tries=1`` gives it: the later batches mix in houses drawn again).
 
     Returns
     -------
@@ -398,8 +399,9 @@ def _draw_until_obeyed(draw, n: int, batch: int, seed: int, tries: int, cond_dic
         Index to ``(Decoded, batch, row, segments)`` of the draw kept: the first that obeys, else the last valid
         one, else the last.
     rejection : dict
-        ``tries``, ``draws`` (in all), ``obeyed`` (draws that satisfied their condition), and per house (in index
-        order) ``per_house``: ``{"draws": int, "obeys": bool}``.
+        ``tries``; ``draws`` and ``obeyed``, in all; ``first_obeyed``, the houses whose first draw obeyed (one
+        draw per house, whatever its condition: the model's own rate); and per house, in index order,
+        ``per_house``: ``{"draws": int, "obeys": bool, "first": "obeys" | "misses" | "invalid"}``.
     """
     import torch
 
@@ -410,6 +412,7 @@ def _draw_until_obeyed(draw, n: int, batch: int, seed: int, tries: int, cond_dic
     used = [0] * n
     kept: dict[int, tuple] = {}
     obeys = [False] * n
+    first = [""] * n
     draws = obeyed = 0
     k = 0
     while pending:
@@ -421,6 +424,8 @@ def _draw_until_obeyed(draw, n: int, batch: int, seed: int, tries: int, cond_dic
             draws += 1
             ok = d.house is not None and bool(check_condition(d.house, wanted[index])["all"])
             obeyed += ok
+            if used[index] == 1:
+                first[index] = "obeys" if ok else ("misses" if d.house is not None else "invalid")
             if ok or d.house is not None or index not in kept or kept[index][0].house is None:
                 kept[index] = (d, k, i, int(lengths[i]))
             if ok or used[index] == tries:
@@ -428,5 +433,5 @@ def _draw_until_obeyed(draw, n: int, batch: int, seed: int, tries: int, cond_dic
                 pending.remove(index)
                 bar.update(1)
         k += 1
-    return kept, {"tries": tries, "draws": draws, "obeyed": obeyed,
-                  "per_house": [{"draws": used[i], "obeys": obeys[i]} for i in range(n)]}
+    return kept, {"tries": tries, "draws": draws, "obeyed": obeyed, "first_obeyed": first.count("obeys"),
+                  "per_house": [{"draws": used[i], "obeys": obeys[i], "first": first[i]} for i in range(n)]}

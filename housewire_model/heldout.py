@@ -41,7 +41,7 @@ class HeldOut:
 
 
 def heldout_loss(checkpoint: str | Path, dataset: str | Path, split: str = "test", n: int | None = None,
-                 batch: int = 8, device="cpu") -> HeldOut:
+                 batch: int = 8, device="cpu", free: bool = False) -> HeldOut:
     """Teacher-forced loss of a 3dwire or meshgpt transformer checkpoint on a dataset split.
 
     Parameters
@@ -57,6 +57,10 @@ def heldout_loss(checkpoint: str | Path, dataset: str | Path, split: str = "test
         Houses per forward pass; the result does not depend on it beyond
         float rounding (batches are weighted by their target tokens).
     device : str
+    free : bool
+        A conditional checkpoint: every slot of the condition free (the
+        unconditional path). The gap to the loss with each house's own
+        condition is what the condition tells the model, in nats a token.
 
     Returns
     -------
@@ -68,25 +72,29 @@ def heldout_loss(checkpoint: str | Path, dataset: str | Path, split: str = "test
 
     from .checkpoint import build_models, load_checkpoint
     from .conditioning import ConditionVocab, house_values
-    from .data import collate, load_training_houses
+    from .data import collate
     from .roomtokens import insert_markers
+    from .train import _training_set
 
     ck = load_checkpoint(checkpoint, kind="transformer")
     cfg, ae, tf = build_models(ck, device)
     order = ck.get("segment_order", cfg.order)
-    houses, left_out = load_training_houses(dataset, split, cfg.transformer.max_segments)
+    houses, left_out = _training_set(cfg, Path(dataset), split)  # what fits the model, markers counted
     count = len(houses) if n is None else min(n, len(houses))
     vocab = ConditionVocab.from_dict(ck["condition_vocab"]) if ck.get("condition_vocab") else None
     markers = bool(getattr(tf, "markers", 0))
     total = correct = targets = 0.0
     with torch.no_grad():
         for s in range(0, count, batch):
-            hs = [apply_order(houses[i], order) for i in range(s, min(count, s + batch))]
+            hs = [houses[i] if houses.segment_order == order else apply_order(houses[i], order)
+                  for i in range(s, min(count, s + batch))]
             b = collate(hs, ae.cfg.n_bins, room_tokens=markers).to(device)
             tokens, mask = ae.tokens(b), b.mask
             if markers:
                 tokens, mask = insert_markers(tokens, mask, b.room_start, tf.marker_base)
             cond = None if vocab is None else torch.from_numpy(house_values(hs, vocab)).to(device)
+            if cond is not None and free:
+                cond = torch.zeros_like(cond)
             out = tf(tokens, mask) if cond is None else tf(tokens, mask, cond)
             k = float(mask.sum()) * tokens.shape[-1] + len(hs)  # every real token, and one end token a row
             total += float(out.loss) * k

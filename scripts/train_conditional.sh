@@ -4,7 +4,7 @@
 #     plan), the small preset trained conditionally from scratch (hwire train --conditional, 4,000 + 4,000 steps: the
 #     autoencoder on the mixed roofs, then the transformer with room-type tokens and the condition as prefix
 #     embeddings; about 2 hours beside another training on the 2-core CPU);
-#  2. its transformer at step 3,000 (before it memorizes) trained on for 5,000 steps at a peak rate of 1e-3 on
+#  2. its transformer at step 3,000 (before it memorizes) trained on for 4,000 steps at a peak rate of 1e-3 on
 #     12,000 more plans (seed 113) built with --roof mixed.
 # A killed run continues where it stopped. Then two conditions sampled, checked, drawn and the last checkpoint packed
 # (float16).
@@ -23,7 +23,7 @@ $HW train --conditional --data "$OUT/dataset" -o "$OUT/run" --config small --ste
 [ -f "$OUT/more-plans/.done" ] || { $HW synth-plans -n 12000 -o "$OUT/more-plans" --seed 113 2>/dev/null && touch "$OUT/more-plans/.done"; }
 $HW build-dataset "$OUT/more-plans" -o "$OUT/more" --seed 113 --roof mixed 2>/dev/null
 $HW train transformer --conditional --data "$OUT/more" -o "$OUT/run2" --init "$OUT/run/transformer/snapshots/step-003000.pt" \
-  --set train_transformer.lr=1e-3 --steps 5000 --resume -q
+  --set train_transformer.lr=1e-3 --steps 4000 --resume -q
 $HW sample --checkpoint "$OUT/run2" -n 16 --batch 8 --condition "$A" -o "$OUT/samples-a" --seed 0 --overwrite -q
 $HW sample --checkpoint "$OUT/run2" -n 16 --batch 8 --condition "$B" -o "$OUT/samples-b" --seed 0 --overwrite -q
 $HW bench "$OUT/samples-a" --conditions --json "$OUT/conditions-a.json"

@@ -4,7 +4,7 @@
 #     preset trained for 4,000 + 4,000 steps on their 2,170 training houses (about 1 hour on an idle 2-core CPU).
 #     Its held-out loss is lowest at transformer step 3,000: after that it memorizes its 2,170 houses.
 #  2. 12,000 more plans (seed 113: 10,848 training houses, five times as many); the transformer of stage 1 at step
-#     3,000 trained on for 5,000 steps at a peak rate of 1e-3 (hwire train transformer --init), its autoencoder kept.
+#     3,000 trained on for 4,000 steps at a peak rate of 1e-3 (hwire train transformer --init), its autoencoder kept.
 # Then the learning curve of both stages (64 samples at every 1,000 steps, benched against stage 1's 230 test houses,
 # with the held-out loss), and the last checkpoint packed (float16). A killed run continues where it stopped.
 #
@@ -20,7 +20,7 @@ $HW train --data "$OUT/dataset" -o "$OUT/run" --config small --steps 4000 --resu
 [ -f "$OUT/more-plans/.done" ] || { $HW synth-plans -n 12000 -o "$OUT/more-plans" --seed 113 2>/dev/null && touch "$OUT/more-plans/.done"; }
 $HW build-dataset "$OUT/more-plans" -o "$OUT/more" --seed 113 2>/dev/null
 $HW train transformer --data "$OUT/more" -o "$OUT/run2" --init "$OUT/run/transformer/snapshots/step-003000.pt" \
-  --set train_transformer.lr=1e-3 --steps 5000 --resume -q
+  --set train_transformer.lr=1e-3 --steps 4000 --resume -q
 $PY benchmarks/learning_curve.py --run "$OUT/run" --reference "$OUT/dataset" -n 64 --points 2048
 $PY benchmarks/learning_curve.py --run "$OUT/run2" --reference "$OUT/dataset" -n 64 --points 2048
 $HW pack "$OUT/run2/transformer/last.pt" -o checkpoints/synthetic-small.pt \

@@ -243,8 +243,11 @@ def test_the_heldout_loss_reads_a_conditional_checkpoint_with_each_houses_condit
                                                                                     distinct_programs):
     from housewire_model.heldout import heldout_loss
 
-    r = heldout_loss(conditional_run / "transformer" / "last.pt", distinct_programs, "train")
+    ck = conditional_run / "transformer" / "last.pt"
+    r = heldout_loss(ck, distinct_programs, "train")
     assert r.houses == 16 and r.accuracy > 0.8  # its own 16 houses, markers and conditions as in training
+    free = heldout_loss(ck, distinct_programs, "train", free=True)
+    assert free.houses == 16 and r.loss < free.loss  # the condition (16 distinct programs) tells it something
 
 
 def test_rejection_sampling_keeps_drawing_until_a_house_obeys_and_the_bench_agrees(conditional_run, distinct_programs,
@@ -256,13 +259,19 @@ def test_rejection_sampling_keeps_drawing_until_a_house_obeys_and_the_bench_agre
 
     hs = read_dataset(distinct_programs, "train")
     conditions = [Condition(house_condition(hs[i]).rooms) for i in range(8)]
-    kw = dict(conditions=conditions, temperature=1.5, batch=4, seed=3, progress=False, device="cpu")
+    longest = max(len(hs[i].lines) for i in range(len(hs))) + 16  # room markers count as segments
+    kw = dict(conditions=conditions, temperature=1.5, batch=4, seed=3, progress=False, device="cpu",
+              max_segments=longest)  # a hot draw that never ends costs at most this
     once = sample_houses(conditional_run, 8, tmp_path / "once", **kw)
     assert once.rejection is None
     r = sample_houses(conditional_run, 8, tmp_path / "again", tries=6, **kw)
     j = r.rejection
     per = j["per_house"]
     assert j["tries"] == 6 and j["draws"] == sum(h["draws"] for h in per) and 0 <= j["obeyed"] <= j["draws"]
+    assert j["draws"] > 8  # some house was drawn again
+    assert j["first_obeyed"] == sum(h["first"] == "obeys" for h in per)
+    assert all(h["first"] in ("obeys", "misses", "invalid") and (h["first"] != "obeys" or h["draws"] == 1)
+               for h in per)
     assert all(1 <= h["draws"] <= 6 and (h["obeys"] or h["draws"] == 6) for h in per)
     # a house that obeys stopped at the draw that obeyed: one obeying draw per obeying house
     assert j["obeyed"] == sum(h["obeys"] for h in per)
@@ -273,8 +282,11 @@ def test_rejection_sampling_keeps_drawing_until_a_house_obeys_and_the_bench_agre
     written = json.loads((tmp_path / "again" / "manifest.json").read_text())["files"]
     obeys = [per[int(f[:5])]["obeys"] for f in written]
     assert [h["all"] for h in kept.checks] == obeys
-    # the same seed gives the same houses
+    # the same seed gives the same houses and the same record
     sample_houses(conditional_run, 8, tmp_path / "third", tries=6, **kw)
+    third = json.loads((tmp_path / "third" / "manifest.json").read_text())
+    again = json.loads((tmp_path / "again" / "manifest.json").read_text())
+    assert [third[k] for k in ("files", "invalid", "rejection")] == [again[k] for k in ("files", "invalid", "rejection")]
     for f in written:
         assert (tmp_path / "third" / f).read_bytes() == (tmp_path / "again" / f).read_bytes()
 
