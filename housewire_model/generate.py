@@ -306,7 +306,7 @@ def sample_houses(
     kept are the model's own, given that they obey); a house that never does
     is written from its last valid draw. The manifest's ``rejection`` then
     says, per house, how many draws it took and whether it obeys, and how
-    many draws obeyed in all (the model's own obedience).
+    many houses' first draws obeyed (the model's own rate).
     """
     import time
 
