@@ -209,7 +209,7 @@ def plot(run: Path, rows: list[dict], path: Path) -> None:
         ax.set_xlabel("training minutes (autoencoder, then transformer)")
         ax.legend(fontsize=8)
         ax.grid(alpha=0.3)
-    fig.suptitle(f"{run}: last point at step {rows[-1]['step'] if rows else '-'}", fontsize=10)
+    fig.suptitle(f"{Path(run).name}: last point at step {rows[-1]['step'] if rows else '-'}", fontsize=10)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
