@@ -89,15 +89,31 @@ def _origin(path: Path, ck: dict | None = None) -> Path | None:
     return Path(src) if src and Path(src).exists() else None
 
 
+def _run_checkpoints(run: Path) -> tuple[list[Path], Path | None]:
+    """A run's transformer snapshots, by step, and its last checkpoint (None when there is none yet)."""
+    final = run / "transformer" / "last.pt"
+    return sorted((run / "transformer" / "snapshots").glob("step-*.pt")), final if final.exists() else None
+
+
+def _run_origin(run: Path) -> Path | None:
+    """The checkpoint a run's transformer was started from (``--init``), as its checkpoints record it."""
+    snaps, final = _run_checkpoints(run)
+    probe = snaps + ([final] if final else [])
+    return _origin(probe[0]) if probe else None
+
+
+def _autoencoder_seconds(run: Path) -> float:
+    """The training seconds of a run's autoencoder (0 for a run without one)."""
+    ae = _log(run / "autoencoder" / "log.csv")
+    return ae[-1]["seconds"] if ae else 0.0
+
+
 def _points(run: Path, last: bool = True) -> list[Path]:
     """The transformer checkpoints to evaluate, by step: the one the run started from (if any), its snapshots and
     (with ``last``) its last checkpoint."""
-    snaps = sorted((run / "transformer" / "snapshots").glob("step-*.pt"))
-    final = run / "transformer" / "last.pt"
-    points = snaps + ([final] if last and final.exists() else [])
-    probe = snaps + ([final] if final.exists() else [])
-    origin = _origin(probe[0]) if probe else None
-    return ([origin] if origin is not None else []) + points
+    snaps, final = _run_checkpoints(run)
+    origin = _run_origin(run)
+    return ([origin] if origin is not None else []) + snaps + ([final] if last and final else [])
 
 
 def evaluate_point(ckpt: Path, work: Path, reference: Path, split: str, n: int, points: int, temperature: float,
@@ -142,8 +158,7 @@ def learning_curve(run: Path, reference: Path | None, split: str, n: int, points
         if key in done:
             continue
         ref = reference or Path(info["dataset"])
-        ae_log = _log(info["root"] / "autoencoder" / "log.csv")
-        ae_seconds = ae_log[-1]["seconds"] if ae_log else 0.0
+        ae_seconds = _autoencoder_seconds(info["root"])
         row = evaluate_point(ckpt, out, ref, split, n, points, temperature, seed, max_segments, loss_n,
                              name=f"step-{info['step']:06d}")
         done[key] = {"step": info["step"], "minutes": (ae_seconds + info["elapsed"]) / 60, **row}
@@ -156,19 +171,16 @@ def learning_curve(run: Path, reference: Path | None, split: str, n: int, points
 def _training_logs(run: Path) -> tuple[list[dict], list[dict]]:
     """The autoencoder's and the transformer's training log rows, ``minutes`` from the start of the first run (a
     run started from another's checkpoint follows that run's rows up to the checkpoint)."""
-    last = run / "transformer" / "last.pt"
-    snaps = sorted((run / "transformer" / "snapshots").glob("step-*.pt"))
-    probe = last if last.exists() else (snaps[0] if snaps else None)
-    origin = _origin(probe) if probe is not None else None
+    origin = _run_origin(run)
     if origin is None:
         ae = _log(run / "autoencoder" / "log.csv")
-        ae_end = ae[-1]["seconds"] if ae else 0.0
+        ae_end = _autoencoder_seconds(run)
         tf = [{**r, "minutes": (ae_end + r["seconds"]) / 60} for r in _log(run / "transformer" / "log.csv")]
         return [{**r, "minutes": r["seconds"] / 60} for r in ae], tf
     first = _checkpoint_info(origin)
     ae, tf = _training_logs(_run_of(origin))
     tf = [r for r in tf if r["step"] < first["step"]]
-    start = (first["elapsed"] + (_log(first["root"] / "autoencoder" / "log.csv") or [{"seconds": 0.0}])[-1]["seconds"])
+    start = first["elapsed"] + _autoencoder_seconds(first["root"])
     return ae, tf + [{**r, "step": r["step"] + first["step"], "minutes": (start + r["seconds"]) / 60}
                      for r in _log(run / "transformer" / "log.csv")]
 
