@@ -88,12 +88,13 @@ def build_models(ck: dict[str, Any], device="cpu"):
     cfg = ModelConfig.from_dict(ck["config"])
     tf = None
     if ck["kind"] == "transformer":
-        sizes = ()
+        sizes, codes = (), ()
         if ck.get("condition_vocab"):
             from .conditioning import ConditionVocab
 
-            sizes = ConditionVocab.from_dict(ck["condition_vocab"]).sizes
-        tf = build_transformer(cfg.transformer, ae.cfg.codebook_size, sizes)
+            vocab = ConditionVocab.from_dict(ck["condition_vocab"])
+            sizes, codes = vocab.sizes, vocab.room_codes()
+        tf = build_transformer(cfg.transformer, ae.cfg.codebook_size, sizes, codes)
         tf.load_state_dict(ck["model"])
         tf.to(device).eval()
     return cfg, ae, tf

@@ -58,6 +58,12 @@ class ConditionVocab:
     def slots(self) -> int:
         return len(self.room_classes) + 2
 
+    def room_codes(self) -> tuple[tuple[int, ...], ...]:
+        """Per room slot, the RPLAN room codes (0 .. 12) it counts."""
+        from housewire_data.condition import ROOM_CLASS_CODES
+
+        return tuple(tuple(ROOM_CLASS_CODES[name]) for name in self.room_classes)
+
     def encode(self, condition) -> np.ndarray:
         """A :class:`~housewire_data.condition.Condition` (or its dict) to (A,) int64."""
         d = condition if isinstance(condition, Mapping) else condition.to_dict()

@@ -92,6 +92,7 @@ class TransformerConfig:
     fine_context: int = 0  # the fine stage also reads the tokens of this many previous segments (0: the paper's)
     room_tokens: bool = False  # a room-type marker segment before each room component (decoded rooms get a type)
     conditional: bool = False  # learned prefix embeddings of a condition (rooms, roof, footprint): hwire train --conditional
+    remaining_counts: bool = False  # conditional with room_tokens: each segment also reads how many rooms of each asked class are left
     condition_dropout: float = 0.1  # training: the whole condition dropped (free) for classifier-free guidance
     attribute_dropout: float = 0.2  # training: each of rooms, roof, footprint dropped alone
 

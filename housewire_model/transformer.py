@@ -26,6 +26,13 @@ Options of the coarse-to-fine model (docs/model.md, "Conditional generation"):
   vector, so the fine stage of segment 0 reads the condition too. With every
   slot free the model is unconditional: classifier-free guidance mixes the
   two (:func:`~housewire_model.sampling.sample_tokens`).
+* ``remaining_counts`` (conditional, with room tokens): each segment's
+  coarse input also carries, per room slot of the condition, how many rooms
+  of that class are still to come after it (the asked count less the
+  markers of that class so far; "free" where the slot is free, "over" below
+  zero), as a sum of learned embeddings that start at zero. Counting through
+  the whole sequence is then no longer the model's job: at each segment it
+  reads what is left of the program.
 
 Both expose the step API the sampler drives (:meth:`init_state`,
 :meth:`next_logits`, :meth:`push`), with and without a key/value cache.
@@ -65,6 +72,7 @@ class StepState:
     group: list[torch.Tensor] = field(default_factory=list)  # embeddings (B, dim) of the current group
     window: list[torch.Tensor] = field(default_factory=list)  # embeddings (B, 4, dim) of the last complete segments
     prefix: torch.Tensor | None = None  # (B, P, dim) the condition's embeddings (conditional models)
+    condition: torch.Tensor | None = None  # (B, A) the condition's values (remaining_counts models)
 
 
 def _gateloops(n: int, dim: int) -> nn.ModuleList:
@@ -115,9 +123,14 @@ class CoarseToFineTransformer(nn.Module):
     condition_sizes : tuple of int
         With ``cfg.conditional``: per attribute slot, how many values it takes
         besides 0 (free).
+    room_codes : tuple of tuple of int
+        With ``cfg.remaining_counts``: per room slot (the first slots of the
+        condition), the RPLAN room codes it counts
+        (:meth:`~housewire_model.conditioning.ConditionVocab.room_codes`).
     """
 
-    def __init__(self, cfg: TransformerConfig, codebook_size: int, condition_sizes: tuple[int, ...] = ()):
+    def __init__(self, cfg: TransformerConfig, codebook_size: int, condition_sizes: tuple[int, ...] = (),
+                 room_codes: tuple[tuple[int, ...], ...] = ()):
         super().__init__()
         from .roomtokens import N_MARKERS
 
@@ -146,6 +159,22 @@ class CoarseToFineTransformer(nn.Module):
         self.to_logits = nn.Linear(d, self.vocab)
         if self.window:  # which previous segment and token a context entry holds
             self.fine_position = nn.Parameter(torch.zeros(TOKENS_PER_SEGMENT * self.window, d))
+        # last, so that the other weights draw the same numbers as without it
+        self.counts_left = bool(cfg.remaining_counts)
+        if self.counts_left:
+            if not (self.conditional and self.markers):
+                raise ValueError("transformer.remaining_counts needs a conditional model with room_tokens")
+            if not room_codes or len(room_codes) > len(self.condition_sizes):
+                raise ValueError("transformer.remaining_counts needs each room slot's RPLAN codes")
+            table = torch.zeros(self.markers, len(room_codes))
+            for r, codes in enumerate(room_codes):
+                table[list(codes), r] = 1.0
+            self.register_buffer("_marker_class", table, persistent=False)  # (markers, R)
+            self._max_count = self.condition_sizes[0] - 1
+            values = self._max_count + 3  # free, over, 0 .. max_count left
+            self.register_buffer("_left_offsets", torch.arange(len(room_codes)) * values, persistent=False)
+            self.left = nn.Embedding(len(room_codes) * values, d)
+            nn.init.zeros_(self.left.weight)  # starts as the model without it
 
     # ------------------------------------------------------------------ stages
 
@@ -155,15 +184,50 @@ class CoarseToFineTransformer(nn.Module):
         pos = torch.arange(offset, offset + S, device=emb.device)
         return self.to_coarse(emb.flatten(-2)) + self.embed.position(pos)
 
+    def rooms_left(self, first: torch.Tensor, condition: torch.Tensor) -> torch.Tensor:
+        """Per segment and room slot, what is left of the asked program (``remaining_counts``).
+
+        Parameters
+        ----------
+        first : (B, S) int64
+            Each segment's first token (a marker starts a room).
+        condition : (B, A) int64
+            The condition's values (0 free; a room slot's ``c + 1`` asks for
+            ``c`` rooms).
+
+        Returns
+        -------
+        (B, S, R) int64
+            After segment ``s`` (its marker counted), per room slot: 0 free,
+            1 over (more rooms of the class than asked), ``2 + left`` for
+            ``left`` rooms still to come (at most ``max_count``).
+        """
+        m = first - self.marker_base
+        is_marker = (m >= 0) & (m < self.markers)
+        onehot = F.one_hot(m.clamp(0, self.markers - 1), self.markers).to(self._marker_class.dtype)
+        counts = ((onehot * is_marker[..., None]) @ self._marker_class).cumsum(1).round().long()  # (B, S, R)
+        R = self._marker_class.shape[1]
+        asked = condition[:, None, :R]  # (B, 1, R)
+        left = (asked - 1 - counts).clamp(-1, self._max_count) + 2
+        return torch.where(asked > 0, left, torch.zeros_like(left))
+
+    def _left_embedding(self, first: torch.Tensor, condition: torch.Tensor) -> torch.Tensor:
+        """:meth:`rooms_left` embedded and summed over the room slots: (B, S, dim)."""
+        return self.left(self.rooms_left(first, condition) + self._left_offsets).sum(-2)
+
     def condition_prefix(self, condition: torch.Tensor) -> torch.Tensor:
         """Condition values (B, A) int64 (0 free) to prefix embeddings (B, A, dim)."""
         if condition.shape[-1] != len(self.condition_sizes):
             raise ValueError(f"a condition of {condition.shape[-1]} slots; the model takes {len(self.condition_sizes)}")
         return self.condition(condition + self._cond_offsets)
 
-    def coarse_stage(self, emb: torch.Tensor, prefix: torch.Tensor | None = None) -> torch.Tensor:
-        """Coarse outputs (B, P + S, dim) of a prefix (B, P, dim) and segments (B, S, 4, dim), no cache."""
+    def coarse_stage(self, emb: torch.Tensor, prefix: torch.Tensor | None = None,
+                     extra: torch.Tensor | None = None) -> torch.Tensor:
+        """Coarse outputs (B, P + S, dim) of a prefix (B, P, dim) and segments (B, S, 4, dim), no cache;
+        ``extra`` (B, S, dim) is added to the segments' inputs."""
         x = self._coarse_inputs(emb)
+        if extra is not None:
+            x = x + extra
         if prefix is not None:
             x = torch.cat([prefix, x], dim=1)
         for gl in self.coarse_gateloops:
@@ -205,7 +269,8 @@ class CoarseToFineTransformer(nn.Module):
             if condition is None:
                 condition = torch.zeros(B, len(self.condition_sizes), dtype=torch.long, device=tokens.device)
             P = condition.shape[1]
-            prev = self.coarse_stage(emb, self.condition_prefix(condition))[:, P - 1:]  # (B, S + 1, d)
+            extra = self._left_embedding(tok[:, :, 0], condition) if self.counts_left else None
+            prev = self.coarse_stage(emb, self.condition_prefix(condition), extra)[:, P - 1:]  # (B, S + 1, d)
             prev = prev + 0.0 * self.start  # unused here, but DDP wants every parameter in the graph
         else:
             if condition is not None:
@@ -236,7 +301,8 @@ class CoarseToFineTransformer(nn.Module):
         if condition is None:
             condition = torch.zeros(batch, len(self.condition_sizes), dtype=torch.long, device=device)
         state = StepState()
-        state.prefix = self.condition_prefix(condition.to(device))
+        state.condition = condition.to(device)
+        state.prefix = self.condition_prefix(state.condition)
         state.prev = _cached_step(self.coarse_gateloops, self.coarse, state, state.prefix)
         return state
 
@@ -252,7 +318,8 @@ class CoarseToFineTransformer(nn.Module):
             if S:
                 seq = torch.stack(state.tokens[: S * TOKENS_PER_SEGMENT], 1).reshape(B, S, TOKENS_PER_SEGMENT)
                 emb = self.embed.segments(seq)
-                prev = self.coarse_stage(emb, state.prefix)[:, -1]
+                extra = self._left_embedding(seq[:, :, 0], state.condition) if self.counts_left else None
+                prev = self.coarse_stage(emb, state.prefix, extra)[:, -1]
                 window = list(emb[:, max(0, S - self.window):].unbind(1)) if self.window else []
             elif state.prefix is not None:
                 prev = self.coarse_stage(state.prefix.new_zeros(B, 0, TOKENS_PER_SEGMENT, d), state.prefix)[:, -1]
@@ -280,6 +347,8 @@ class CoarseToFineTransformer(nn.Module):
         _check_length(s + 1, self.cfg)
         seg = torch.stack(state.group, 1)  # (B, 4, d)
         x = self._coarse_inputs(seg[:, None], offset=s)  # (B, 1, d)
+        if self.counts_left:
+            x = x + self._left_embedding(torch.stack(state.tokens[::TOKENS_PER_SEGMENT], 1), state.condition)[:, -1:]
         state.prev = _cached_step(self.coarse_gateloops, self.coarse, state, x)
         state.group = []
         if self.window:
@@ -399,9 +468,11 @@ def _loss(logits: torch.Tensor, target: torch.Tensor) -> SequenceLoss:
     return SequenceLoss(loss, acc)
 
 
-def build_transformer(cfg: TransformerConfig, codebook_size: int, condition_sizes: tuple[int, ...] = ()) -> nn.Module:
+def build_transformer(cfg: TransformerConfig, codebook_size: int, condition_sizes: tuple[int, ...] = (),
+                      room_codes: tuple[tuple[int, ...], ...] = ()) -> nn.Module:
     """The configured transformer (coarse-to-fine, or flat for the ablation);
-    ``condition_sizes`` for a conditional one (:class:`CoarseToFineTransformer`)."""
+    ``condition_sizes`` for a conditional one, and ``room_codes`` for one with
+    ``remaining_counts`` (:class:`CoarseToFineTransformer`)."""
     if not cfg.coarse_to_fine:
         return FlatTransformer(cfg, codebook_size)
-    return CoarseToFineTransformer(cfg, codebook_size, condition_sizes)
+    return CoarseToFineTransformer(cfg, codebook_size, condition_sizes, room_codes)

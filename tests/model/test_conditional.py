@@ -24,14 +24,17 @@ from tests.helpers import assert_steps_follow_the_teacher
 K = 64
 
 
-def _model(fine_context: int = 3):
+def _model(fine_context: int = 3, remaining: bool = False):
     cfg = preset("small").transformer
-    cfg.fine_context, cfg.conditional, cfg.room_tokens = fine_context, True, True
+    cfg.fine_context, cfg.conditional, cfg.room_tokens, cfg.remaining_counts = fine_context, True, True, remaining
     torch.manual_seed(0)
-    m = build_transformer(cfg, K, default_vocab().sizes).eval()
+    m = build_transformer(cfg, K, default_vocab().sizes, default_vocab().room_codes()).eval()
+    torch.manual_seed(1)  # the same draws below whatever the constructor drew
     with torch.no_grad():
         m.fine_position.normal_()
         m.to_logits.bias[m.marker_base:] += 2.0  # markers likely enough to be drawn
+        if remaining:
+            m.left.weight.normal_()  # zero at the start of training: here, make it matter
     return m
 
 
@@ -82,10 +85,11 @@ def test_insert_markers_pads_rows_of_different_lengths():
     assert (seq[0, 1] == 104).all()
 
 
-@pytest.mark.parametrize("cache", [True, False])
-def test_conditional_step_logits_equal_the_training_forward(cache):
-    m = _model()
+@pytest.mark.parametrize("cache,remaining", [(True, False), (False, False), (True, True), (False, True)])
+def test_conditional_step_logits_equal_the_training_forward(cache, remaining):
+    m = _model(remaining=remaining)
     tokens = torch.randint(0, K, (2, 5, TOKENS_PER_SEGMENT), generator=torch.Generator().manual_seed(1))
+    tokens[0, 1], tokens[1, 3], tokens[0, 3] = m.marker_base + 1, m.marker_base + 3, m.marker_base + 7  # rooms
     cond = _condition()
     seen = {}
     hook = m.to_logits.register_forward_hook(lambda mod, i, o: seen.setdefault("x", o))
@@ -117,9 +121,45 @@ def test_guidance_zero_is_the_unconditional_path():
     assert not all(np.array_equal(a, b) for a, b in zip(_sample(m, 1.0, condition=cond), unconditional))
 
 
-@pytest.mark.parametrize("guidance", [1.0, 3.0])
-def test_conditional_sampling_with_and_without_the_cache_gives_identical_tokens(guidance):
-    m = _model()
+def test_rooms_left_counts_each_classs_markers_down_from_the_asked_number():
+    m = _model(remaining=True)
+    v = default_vocab()
+    bed, bath, kitchen = (v.room_classes.index(c) for c in ("bedroom", "bathroom", "kitchen"))
+    master, second, bathroom = 1, 7, 3  # RPLAN codes (two kinds of bedroom)
+    cond = torch.from_numpy(np.stack([v.encode(Condition({"bedroom": 2, "bathroom": 0})), v.encode(Condition({}))]))
+    code = lambda c: m.marker_base + c  # noqa: E731
+    first = torch.tensor([[5, code(master), 9, code(bathroom), code(second), 3, code(master)]] * 2)
+    left = m.rooms_left(first, cond)
+    assert left.shape == (2, 7, len(v.room_classes))
+    # 2 bedrooms asked: 2 left (value 4) until the master room, 1 until the second room, then 0, then over
+    assert left[0, :, bed].tolist() == [4, 3, 3, 3, 2, 2, 1]
+    assert left[0, :, bath].tolist() == [2, 2, 2, 1, 1, 1, 1]  # 0 bathrooms asked: over from the first
+    assert (left[0, :, kitchen] == 0).all() and (left[1] == 0).all()  # free slots stay free
+    # the class of master rooms alone is free here, whatever bedrooms count
+    assert (left[0, :, v.room_classes.index("master room")] == 0).all()
+
+
+def test_a_zero_remaining_embedding_is_the_model_without_it():
+    with_, without = _model(remaining=True), _model(remaining=False)
+    with torch.no_grad():
+        with_.left.weight.zero_()
+    tokens = torch.randint(0, K, (2, 5, TOKENS_PER_SEGMENT), generator=torch.Generator().manual_seed(1))
+    tokens[0, 1] = with_.marker_base + 1
+    mask = torch.ones(2, 5, dtype=torch.bool)
+    with torch.no_grad():
+        assert torch.equal(with_(tokens, mask, _condition()).loss, without(tokens, mask, _condition()).loss)
+
+
+def test_remaining_counts_needs_a_conditional_model_with_room_tokens():
+    cfg = preset("small").transformer
+    cfg.room_tokens, cfg.remaining_counts = True, True
+    with pytest.raises(ValueError, match="remaining_counts"):
+        build_transformer(cfg, K, (), ())
+
+
+@pytest.mark.parametrize("guidance,remaining", [(1.0, False), (3.0, False), (1.0, True), (3.0, True)])
+def test_conditional_sampling_with_and_without_the_cache_gives_identical_tokens(guidance, remaining):
+    m = _model(remaining=remaining)
     cond = _condition()
     a, b = _sample(m, guidance, True, cond), _sample(m, guidance, False, cond)
     assert all(np.array_equal(x, y) for x, y in zip(a, b))
