@@ -39,7 +39,8 @@ Part 6 (``--dask-n N``, 0 to skip): all metrics for N vs N houses at
 ``--emd-points`` points, in the process pool of ``--workers`` (default 2) and
 on ``--scheduler local`` with as many worker processes, in the same run: both
 wall times (the LocalCluster's start and stop included), their ratio (target:
-within 1.15) and whether every metric is identical (target: yes, bit for bit).
+within 1.15) and whether every metric is identical (target: yes, bit for bit);
+``--dask-repeat R`` alternates the two R times and reports the median ratio.
 
 ``--n 0`` skips part 1.
 """
@@ -94,6 +95,7 @@ def main() -> None:
     ap.add_argument("--device", default=None, help="also time approxmatch (and check CD) on this torch device")
     ap.add_argument("--workers", type=int, default=None)
     ap.add_argument("--dask-n", type=int, default=0, help="N vs N: the process pool against --scheduler local")
+    ap.add_argument("--dask-repeat", type=int, default=1, help="alternate the two this many times (median ratio)")
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
@@ -145,21 +147,27 @@ def main() -> None:
 
 
 def dask_part(args, tmp: Path) -> None:
-    """Part 6: the process pool against a LocalCluster of as many workers, same houses, same run."""
+    """Part 6: the process pool against a LocalCluster of as many workers, same houses, same run;
+    ``--dask-repeat R`` alternates the two R times (the machine's own speed drifts by 10 % between
+    minutes here) and reports each pair's ratio and their median."""
     k, w = args.dask_n, args.workers or 2
     hs = houses(2 * k, tmp, seed=6)
-    res = {}
-    for name, scheduler in (("process pool", None), ("--scheduler local", "local")):
-        cfg = BenchConfig(points=args.emd_points, workers=w, progress=False, scheduler=scheduler)
-        t = time.perf_counter()
-        m, _ = evaluate(hs[k:], hs[:k], cfg)
-        res[name] = (m, time.perf_counter() - t)
-        print(f"all metrics, {k} vs {k} houses at {args.emd_points} points, {name} of {w} workers: "
-              f"{res[name][1]:.1f} s", flush=True)
-    (m_pool, t_pool), (m_dask, t_dask) = res["process pool"], res["--scheduler local"]
-    same = all(m_pool[key] == m_dask[key] for key in m_pool) and m_pool.keys() == m_dask.keys()
-    print(f"--scheduler local / process pool wall time: {t_dask / t_pool:.3f} (target: within 1.15); "
-          f"metrics identical: {same}")
+    ratios, same = [], True
+    for r in range(args.dask_repeat):
+        res = {}
+        for name, scheduler in (("process pool", None), ("--scheduler local", "local")):
+            cfg = BenchConfig(points=args.emd_points, workers=w, progress=False, scheduler=scheduler)
+            t = time.perf_counter()
+            m, _ = evaluate(hs[k:], hs[:k], cfg)
+            res[name] = (m, time.perf_counter() - t)
+            print(f"all metrics, {k} vs {k} houses at {args.emd_points} points, {name} of {w} workers: "
+                  f"{res[name][1]:.1f} s", flush=True)
+        (m_pool, t_pool), (m_dask, t_dask) = res["process pool"], res["--scheduler local"]
+        same &= all(m_pool[key] == m_dask[key] for key in m_pool) and m_pool.keys() == m_dask.keys()
+        ratios.append(t_dask / t_pool)
+        print(f"--scheduler local / process pool wall time: {ratios[-1]:.3f}", flush=True)
+    print(f"--scheduler local / process pool wall time, median of {len(ratios)}: {float(np.median(ratios)):.3f} "
+          f"(target: within 1.15); metrics identical: {same}")
 
 
 def cd_part(args, tmp: Path) -> None:

@@ -9,8 +9,18 @@ state, so a task carries only its pairs. Results are gathered in the
 order the batches were given, and every value is computed by the same
 function from the same task as in the pool, so the metrics are identical
 to the pool's, bit for bit. A worker that dies mid-run costs only time: the
-scheduler runs its tasks again on another worker (the state has a replica
-on every worker).
+scheduler runs its tasks again on another worker.
+
+The scheduler's active memory manager (on by default) drops the replicas of
+the state that no waiting task needs, down to one, between rounds. So a
+round may find the state on fewer workers than were given it, and its
+tasks fetch it again: each worker keeps the state it computed with, k-d
+trees and all (:func:`_held`), so a fetched copy costs its transfer, not the
+trees again; and when the last worker holding it dies, the round is lost
+with it (its futures cancelled) and :meth:`DaskStatePool.map` scatters the
+state again and runs the round again. The ``LocalCluster`` of ``--scheduler
+local`` is started without the memory manager
+(:func:`housewire_data.format.cluster.dask_client`).
 
 Nothing here imports Dask at module level; only a run with ``--scheduler``
 reaches this module.
@@ -20,6 +30,8 @@ from __future__ import annotations
 
 import heapq
 import time
+import uuid
+from concurrent.futures import CancelledError  # distributed's FutureCancelledError and FuturesCancelledError
 from typing import TYPE_CHECKING
 
 from housewire_data.format.cluster import keep_freed_memory
@@ -58,9 +70,35 @@ def warm_up_workers(client, distances: list[Distance]) -> list:
             for w in client.nthreads()]
 
 
-def _run_group(group: list[list[Task]], state: PairState) -> list[tuple[list, float]]:
-    """The values of each chunk of ``group`` and the seconds it took (what the pool learns costs from)."""
+#: Per worker process: the id and the state of the run it last computed for (:func:`_held`).
+_held_state: tuple[str, PairState] | None = None
+
+
+def _held(payload: tuple[str, PairState]) -> PairState:
+    """The worker's own copy of a run's state: the first one it was given, with the k-d trees it has built.
+
+    A copy fetched again (after the memory manager dropped the worker's
+    replica) is the same state without its trees; one run's state is kept
+    per worker process, replaced by the next run's, dropped by :func:`_forget`.
+    """
+    global _held_state
+    if _held_state is None or _held_state[0] != payload[0]:
+        _held_state = payload
+    return _held_state[1]
+
+
+def _forget(run: str) -> None:
+    """Drop the state of run ``run`` from this worker (the run is over)."""
+    global _held_state
+    if _held_state is not None and _held_state[0] == run:
+        _held_state = None
+
+
+def _run_group(group: list[list[Task]], state: tuple[str, PairState]) -> list[tuple[list, float]]:
+    """The values of each chunk of ``group`` and the seconds it took (what the pool learns costs from);
+    ``state`` is the scattered ``(run id, PairState)``."""
     keep_freed_memory()  # a worker that joined (or restarted) after the warm-up
+    state = _held(state)
     out = []
     for chunk in group:
         t = time.perf_counter()
@@ -112,8 +150,8 @@ class DaskStatePool:
     Parameters
     ----------
     state : PairState
-        Scattered to every worker once (its k-d trees are not sent: each
-        worker builds the ones it needs).
+        Scattered to every worker (its k-d trees are not sent: each worker
+        builds the ones it needs), again if the cluster loses it.
     client : distributed.Client
         Connected (:func:`housewire_data.format.cluster.dask_client`); not closed here.
 
@@ -125,13 +163,21 @@ class DaskStatePool:
 
     #: Seconds an answer of the scheduler about its workers is used for (:meth:`threads`).
     REFRESH = 2.0
+    #: Times a round is run again after its futures were cancelled (the state lost with its last holder).
+    RETRIES = 3
 
     def __init__(self, state: PairState, client):
         self.client = client
-        self.state = client.scatter(state, broadcast=True, hash=False)
+        self._payload = (uuid.uuid4().hex, state)
+        self.state = self._scatter()
+        self.rescattered = 0  # rounds run again because the state was lost
         self._measured: dict[int, list[float]] = {}  # level -> [seconds, tasks]
         self._threads: list[str] | None = None
         self._asked = 0.0
+
+    def _scatter(self):
+        """The state (with this run's id) on every worker: its future."""
+        return self.client.scatter([self._payload], broadcast=True, hash=False)[0]
 
     @property
     def seconds(self) -> dict[int, float]:
@@ -173,17 +219,29 @@ class DaskStatePool:
         list of list
             Per chunk, the value of each task.
         """
-        threads = self.threads()
-        seconds = self.seconds
-        picks = balance([self._cost(c, seconds) for c in chunks], max(1, len(threads)))
-        futures = [self.client.submit(_run_group, [chunks[i] for i in p], state=self.state, pure=False,
-                                      **({"workers": [threads[k]], "allow_other_workers": True} if threads else {}))
-                   for k, p in enumerate(picks)]
+        for attempt in range(self.RETRIES + 1):
+            threads = self.threads()
+            seconds = self.seconds
+            picks = balance([self._cost(c, seconds) for c in chunks], max(1, len(threads)))
+            futures = [self.client.submit(_run_group, [chunks[i] for i in p], state=self.state, pure=False,
+                                          **({"workers": [threads[k]], "allow_other_workers": True} if threads else {}))
+                       for k, p in enumerate(picks)]
+            try:
+                gathered = self.client.gather(futures)
+                break
+            except CancelledError:
+                if attempt == self.RETRIES or self.state.status == "finished":
+                    raise  # not a lost state (a closing client, a cancelled run): not ours to mend
+                # the scheduler forgot the state with its last holder: scatter it again
+                self.client.cancel(futures)
+                self.state = self._scatter()
+                self._threads = None
+                self.rescattered += 1
         out: list = [None] * len(chunks)
-        for p, results in zip(picks, self.client.gather(futures)):
-            for i, (values, seconds) in zip(p, results):
+        for p, results in zip(picks, gathered):
+            for i, (values, took) in zip(p, results):
                 out[i] = values
-                self._learn(chunks[i], seconds)
+                self._learn(chunks[i], took)
         return out
 
     def _learn(self, chunk: list[Task], seconds: float) -> None:
@@ -196,5 +254,9 @@ class DaskStatePool:
         m[1] += len(chunk)
 
     def close(self) -> None:
-        """Release the scattered state (the client stays connected)."""
+        """Release the scattered state, and each worker's copy of it (the client stays connected)."""
         self.client.cancel([self.state])
+        try:
+            self.client.run(_forget, self._payload[0])
+        except Exception:  # noqa: BLE001 - a worker gone or going: its copy goes with it
+            pass

@@ -93,7 +93,8 @@ def build_models(ck: dict[str, Any], device="cpu"):
             from .conditioning import ConditionVocab
 
             vocab = ConditionVocab.from_dict(ck["condition_vocab"])
-            sizes, codes = vocab.sizes, vocab.room_codes()
+            sizes = vocab.sizes
+            codes = vocab.room_codes() if cfg.transformer.remaining_counts else ()
         tf = build_transformer(cfg.transformer, ae.cfg.codebook_size, sizes, codes)
         tf.load_state_dict(ck["model"])
         tf.to(device).eval()

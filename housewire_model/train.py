@@ -276,7 +276,7 @@ def _transformer_model(cfg: ModelConfig, state, loader, device, autoencoder) -> 
         table = torch.from_numpy(house_values(loader.houses, vocab)).to(device)  # each stored house's own condition
     torch.manual_seed(cfg.train_transformer.seed)  # after the frozen autoencoder: its init draws too
     model = build_transformer(tc, ae.cfg.codebook_size, vocab.sizes if vocab else (),
-                              vocab.room_codes() if vocab else ()).to(device)
+                              vocab.room_codes() if vocab and tc.remaining_counts else ()).to(device)
     if state is not None:
         model.load_state_dict(state["model"])
     elif init is not None:

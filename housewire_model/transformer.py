@@ -164,12 +164,12 @@ class CoarseToFineTransformer(nn.Module):
         if self.counts_left:
             if not (self.conditional and self.markers):
                 raise ValueError("transformer.remaining_counts needs a conditional model with room_tokens")
-            if not room_codes or len(room_codes) > len(self.condition_sizes):
+            if not room_codes or len(room_codes) > len(self.condition_sizes) - 2:  # the room slots
                 raise ValueError("transformer.remaining_counts needs each room slot's RPLAN codes")
-            table = torch.zeros(self.markers, len(room_codes))
+            table = torch.zeros(self.markers, len(room_codes), dtype=torch.long)
             for r, codes in enumerate(room_codes):
-                table[list(codes), r] = 1.0
-            self.register_buffer("_marker_class", table, persistent=False)  # (markers, R)
+                table[list(codes), r] = 1
+            self.register_buffer("_marker_class", table, persistent=False)  # (markers, R): a marker's classes
             self._max_count = self.condition_sizes[0] - 1
             values = self._max_count + 3  # free, over, 0 .. max_count left
             self.register_buffer("_left_offsets", torch.arange(len(room_codes)) * values, persistent=False)
@@ -204,8 +204,7 @@ class CoarseToFineTransformer(nn.Module):
         """
         m = first - self.marker_base
         is_marker = (m >= 0) & (m < self.markers)
-        onehot = F.one_hot(m.clamp(0, self.markers - 1), self.markers).to(self._marker_class.dtype)
-        counts = ((onehot * is_marker[..., None]) @ self._marker_class).cumsum(1).round().long()  # (B, S, R)
+        counts = (self._marker_class[m.clamp(0, self.markers - 1)] * is_marker[..., None]).cumsum(1)  # (B, S, R)
         R = self._marker_class.shape[1]
         asked = condition[:, None, :R]  # (B, 1, R)
         left = (asked - 1 - counts).clamp(-1, self._max_count) + 2

@@ -55,8 +55,14 @@ def dask_client(scheduler: str, workers: int | None = None,
     cluster = None
     try:
         if scheduler == "local":
-            cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-                                   host="127.0.0.1", dashboard_address=None)
+            import dask
+
+            # without the active memory manager, which would drop the bench's scattered state from all
+            # workers but one between rounds (each round's tasks then fetching it again); a local build
+            # scatters nothing, so it runs the same either way
+            with dask.config.set({"distributed.scheduler.active-memory-manager.start": False}):
+                cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
+                                       processes=True, host="127.0.0.1", dashboard_address=None)
             client = Client(cluster, timeout=timeout, set_as_default=False)
         else:
             client = Client(scheduler, timeout=timeout, set_as_default=False)

@@ -16,6 +16,7 @@ import threading
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 from click.testing import CliRunner
 from hwire.main import main
@@ -176,3 +177,37 @@ def test_a_worker_keeps_freed_memory_for_reuse():
     tuned, again, before, after = r.stdout.split()
     assert tuned == again == "True"  # tried once; a later call reports
     assert int(before) >= 40 * 100 and int(after) <= 100, (before, after)
+
+
+def test_a_round_whose_state_died_with_its_last_holder_is_scattered_and_run_again():
+    from distributed import Client
+
+    from housewire_bench.cluster import DaskStatePool
+    from housewire_bench.distances import distance_for
+    from housewire_bench.workers import PairState
+
+    rng = np.random.default_rng(0)
+    clouds = [rng.random((64, 3)) for _ in range(6)]
+    state = PairState(distance_for("cd"), clouds)
+    chunks = [[(1, (i, j), None) for j in range(6)] for i in range(6)]  # level 1: the exact distance (no bounds)
+    expect = [state.run(c) for c in chunks]
+    with dask_processes(2) as (address, workers), Client(address, timeout=30, set_as_default=False) as client:
+        pool = DaskStatePool(state, client)
+        assert pool.map(chunks) == expect
+        # the scheduler's memory manager drops the state's spare replica (as it does between rounds) ...
+        deadline = time.monotonic() + 30
+        while len(client.who_has([pool.state])[pool.state.key]) > 1 and time.monotonic() < deadline:
+            client.amm.run_once()
+            time.sleep(0.1)
+        holders = client.who_has([pool.state])[pool.state.key]
+        assert len(holders) == 1
+        # ... and its last holder dies: the state is gone from the cluster
+        name = client.scheduler_info()["workers"][holders[0]]["name"]
+        os.kill(workers[name].pid, signal.SIGKILL)
+        assert workers[name].wait(timeout=10) == -signal.SIGKILL
+        while len(client.nthreads()) > 1 and time.monotonic() < deadline + 30:
+            time.sleep(0.1)
+        assert len(client.nthreads()) == 1
+        assert pool.map(chunks) == expect  # the next round scatters it again
+        assert pool.rescattered >= 1
+        pool.close()
