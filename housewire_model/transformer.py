@@ -27,10 +27,12 @@ Options of the coarse-to-fine model (docs/model.md, "Conditional generation"):
   slot free the model is unconditional: classifier-free guidance mixes the
   two (:func:`~housewire_model.sampling.sample_tokens`).
 * ``remaining_counts`` (conditional, with room tokens): each segment's
-  coarse input also carries, per room slot of the condition, how many rooms
-  of that class are still to come after it (the asked count less the
-  markers of that class so far; "free" where the slot is free, "over" below
-  zero), as a sum of learned embeddings that start at zero. Counting through
+  coarse input, and the first input of each segment's fine stage (which
+  decides whether a room starts there, and of what type), also carry, per
+  room slot of the condition, how many rooms of that class are still to come
+  (the asked count less the markers of that class so far; "free" where the
+  slot is free, "over" below zero), as sums of learned embeddings (one
+  table each) that start at zero. Counting through
   the whole sequence is then no longer the model's job: at each segment it
   reads what is left of the program.
 
@@ -173,8 +175,10 @@ class CoarseToFineTransformer(nn.Module):
             self._max_count = self.condition_sizes[0] - 1
             values = self._max_count + 3  # free, over, 0 .. max_count left
             self.register_buffer("_left_offsets", torch.arange(len(room_codes)) * values, persistent=False)
-            self.left = nn.Embedding(len(room_codes) * values, d)
-            nn.init.zeros_(self.left.weight)  # starts as the model without it
+            self.left = nn.Embedding(len(room_codes) * values, d)  # into the coarse input of each segment
+            self.left_fine = nn.Embedding(len(room_codes) * values, d)  # into the fine stage's first input
+            nn.init.zeros_(self.left.weight)  # both start as the model without them
+            nn.init.zeros_(self.left_fine.weight)
 
     # ------------------------------------------------------------------ stages
 
@@ -213,6 +217,11 @@ class CoarseToFineTransformer(nn.Module):
     def _left_embedding(self, first: torch.Tensor, condition: torch.Tensor) -> torch.Tensor:
         """:meth:`rooms_left` embedded and summed over the room slots: (B, S, dim)."""
         return self.left(self.rooms_left(first, condition) + self._left_offsets).sum(-2)
+
+    def _left_before(self, first: torch.Tensor, condition: torch.Tensor) -> torch.Tensor:
+        """What is left before each of segments ``0 .. S`` (the fine stage's view), embedded: (B, S + 1, dim)."""
+        first = torch.cat([first.new_zeros(first.shape[0], 1), first], dim=1)  # a code first: nothing counted
+        return self.left_fine(self.rooms_left(first, condition) + self._left_offsets).sum(-2)
 
     def condition_prefix(self, condition: torch.Tensor) -> torch.Tensor:
         """Condition values (B, A) int64 (0 free) to prefix embeddings (B, A, dim)."""
@@ -271,6 +280,8 @@ class CoarseToFineTransformer(nn.Module):
             extra = self._left_embedding(tok[:, :, 0], condition) if self.counts_left else None
             prev = self.coarse_stage(emb, self.condition_prefix(condition), extra)[:, P - 1:]  # (B, S + 1, d)
             prev = prev + 0.0 * self.start  # unused here, but DDP wants every parameter in the graph
+            if self.counts_left:
+                prev = prev + self._left_before(tok[:, :, 0], condition)
         else:
             if condition is not None:
                 raise ValueError("this transformer is not conditional")
@@ -325,6 +336,11 @@ class CoarseToFineTransformer(nn.Module):
             else:
                 prev = self.start.expand(B, -1)
             group = [self.embed.tokens(t, j) for j, t in enumerate(state.tokens[S * TOKENS_PER_SEGMENT:])]
+        if self.counts_left:
+            S = len(state.tokens) // TOKENS_PER_SEGMENT
+            first = (torch.stack(state.tokens[: S * TOKENS_PER_SEGMENT: TOKENS_PER_SEGMENT], 1) if S
+                     else state.condition.new_zeros(B, 0))
+            prev = prev + self._left_before(first, state.condition)[:, -1]
         x = torch.stack([prev, *group], dim=1)
         context = None
         if self.window:

@@ -34,7 +34,8 @@ def _model(fine_context: int = 3, remaining: bool = False):
         m.fine_position.normal_()
         m.to_logits.bias[m.marker_base:] += 2.0  # markers likely enough to be drawn
         if remaining:
-            m.left.weight.normal_()  # zero at the start of training: here, make it matter
+            m.left.weight.normal_()  # zero at the start of training: here, make them matter
+            m.left_fine.weight.normal_()
     return m
 
 
@@ -143,6 +144,7 @@ def test_a_zero_remaining_embedding_is_the_model_without_it():
     with_, without = _model(remaining=True), _model(remaining=False)
     with torch.no_grad():
         with_.left.weight.zero_()
+        with_.left_fine.weight.zero_()
     tokens = torch.randint(0, K, (2, 5, TOKENS_PER_SEGMENT), generator=torch.Generator().manual_seed(1))
     tokens[0, 1] = with_.marker_base + 1
     mask = torch.ones(2, 5, dtype=torch.bool)
