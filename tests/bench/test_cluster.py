@@ -210,4 +210,13 @@ def test_a_round_whose_state_died_with_its_last_holder_is_scattered_and_run_agai
         assert len(client.nthreads()) == 1
         assert pool.map(chunks) == expect  # the next round scatters it again
         assert pool.rescattered >= 1
+        held = client.run(_holds_a_state)
+        assert list(held.values()) == [True]  # the surviving worker kept the state it computed with ...
         pool.close()
+        assert list(client.run(_holds_a_state).values()) == [False]  # ... until the pool closed
+
+
+def _holds_a_state() -> bool:
+    from housewire_bench import cluster
+
+    return cluster._held_state is not None
