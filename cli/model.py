@@ -32,7 +32,8 @@ _TRAIN_OPTIONS = [
     click.option("--device", default=None, help="cpu, cuda, cuda:1 ... (default: cuda when available)."),
     click.option("--quiet", "-q", is_flag=True, help="No progress bar."),
     click.option("--conditional", is_flag=True, help="3dwire: room-type tokens and a condition (rooms, roof, "
-                 "footprint) as prefix embeddings, with condition dropout for guidance."),
+                 "footprint) as prefix embeddings, with condition dropout for guidance; each segment also reads "
+                 "the rooms still to come (transformer.remaining_counts)."),
 ]
 
 
@@ -50,7 +51,9 @@ def _setup(config: str, overrides, out, resume: bool, model: str = "3dwire", sta
     if conditional and model != "3dwire":
         raise UsageError("--conditional is for the reference model (--model 3dwire)")
     if conditional:
-        overrides = [*overrides, "transformer.conditional=true", "transformer.room_tokens=true"]
+        # first, so that the user's --set has the last word (transformer.remaining_counts=false: the prefix alone)
+        overrides = ["transformer.conditional=true", "transformer.room_tokens=true", "transformer.remaining_counts=true",
+                     *overrides]
     if init is not None:  # the starting transformer's config, then the overrides
         from housewire_model.checkpoint import load_checkpoint
 

@@ -43,10 +43,13 @@ __all__ = ["sample_cmd"]
 @click.option("--tries", type=click.IntRange(min=1), default=1, show_default=True,
               help="With a condition: draw each house up to this many times until it obeys (rejection sampling; "
               "the manifest's 'rejection' counts the draws).")
+@click.option("--cap-rooms", is_flag=True,
+              help="With a condition: never start a room of a class that already has the rooms asked for (its "
+              "room-type token is masked).")
 @click.option("--dry-run", is_flag=True, help="Print the parsed condition(s) as JSON and exit (no checkpoint needed).")
 @click.option("--quiet", "-q", is_flag=True)
 def sample_cmd(checkpoint, count, out, temperature, top_k, top_p, seed, batch, device, max_segments, prefix, keep,
-               no_cache, overwrite, condition, condition_file, guidance, tries, dry_run, quiet):
+               no_cache, overwrite, condition, condition_file, guidance, tries, cap_rooms, dry_run, quiet):
     """Sample houses into OUT: published-layout files, a format v1 copy in
     OUT/v1, and OUT/manifest.json (read by ``hwire bench OUT``)."""
     from housewire_model.generate import sample_houses
@@ -58,7 +61,7 @@ def sample_cmd(checkpoint, count, out, temperature, top_k, top_p, seed, batch, d
         r = sample_houses(checkpoint, count, out, temperature=temperature, top_k=top_k, seed=seed, batch=batch,
                           device=device, prefix=prefix, keep=keep, max_segments=max_segments, cache=not no_cache,
                           progress=show_progress(quiet), overwrite=overwrite, top_p=top_p, conditions=conditions,
-                          guidance=guidance, tries=tries)
+                          guidance=guidance, tries=tries, cap_rooms=cap_rooms)
     click.echo(f"wrote {r.written} houses to {out} in {r.seconds:.1f} s"
                + (f"; {len(r.invalid)} sequences decoded to no valid house (listed in {out}/manifest.json)" if r.invalid else ""))
     if r.rejection:

@@ -28,7 +28,7 @@ if TYPE_CHECKING:
     import torch
 
 __all__ = ["MAX_COUNT", "ConditionVocab", "default_vocab", "encode_conditions", "house_values", "drop_condition",
-           "read_condition_file"]
+           "marker_classes", "asked_rooms", "read_condition_file"]
 
 
 @dataclass(frozen=True)
@@ -98,6 +98,20 @@ def default_vocab() -> ConditionVocab:
     from housewire_data.format.house import ROOF_STYLES
 
     return ConditionVocab(tuple(ROOM_CLASSES), tuple(ROOF_STYLES), tuple(FOOTPRINT_BUCKETS))
+
+
+def marker_classes(vocab: ConditionVocab, markers: int) -> np.ndarray:
+    """Which room slots each room-type marker counts for: (markers, R) bool (the unknown marker: none)."""
+    out = np.zeros((markers, len(vocab.room_classes)), bool)
+    for r, codes in enumerate(vocab.room_codes()):
+        out[list(codes), r] = True
+    return out
+
+
+def asked_rooms(values: np.ndarray, vocab: ConditionVocab) -> np.ndarray:
+    """Encoded conditions (N, A) to the rooms asked per room slot: (N, R) int64, -1 where the slot is free."""
+    rooms = np.asarray(values, np.int64)[:, : len(vocab.room_classes)]
+    return np.where(rooms > 0, rooms - 1, -1)
 
 
 def encode_conditions(conditions: Iterable, vocab: ConditionVocab) -> np.ndarray:

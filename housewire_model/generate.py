@@ -188,7 +188,7 @@ def resolve_checkpoint(path: str | Path) -> Path:
 
 
 def _sampler(ck: dict[str, Any], device, temperature: float, top_k: int | None, top_p: float | None,
-             max_segments: int | None, pre, cache: bool, guidance: float = 1.0):
+             max_segments: int | None, pre, cache: bool, guidance: float = 1.0, cap_rooms: bool = False):
     """``(model name, order, top_k, extra manifest keys, draw)``: ``draw(b, generator, condition)`` gives
     ``b`` decoded houses and their sequences' segment counts (``condition`` (b, A) or None)."""
     import torch
@@ -217,14 +217,27 @@ def _sampler(ck: dict[str, Any], device, temperature: float, top_k: int | None, 
     top_k = default_top_k(tf.vocab) if top_k is None else top_k
 
     marker_base = tf.marker_base if getattr(tf, "markers", 0) else None
+    classes = vocab = None
+    if cap_rooms:
+        from .conditioning import ConditionVocab, marker_classes
+
+        if marker_base is None or not ck.get("condition_vocab"):
+            raise UsageError("--cap-rooms needs a conditional checkpoint with room-type tokens (hwire train --conditional)")
+        vocab = ConditionVocab.from_dict(ck["condition_vocab"])
+        classes = torch.from_numpy(marker_classes(vocab, tf.markers))
 
     def draw(b, g, condition=None):
         cond = None if condition is None else torch.from_numpy(condition).to(device)
+        cap = None
+        if cap_rooms and condition is not None:
+            from .conditioning import asked_rooms
+
+            cap = (torch.from_numpy(asked_rooms(condition, vocab)), classes)
         seqs = sample_tokens(tf, b, g, temperature, top_k, max_segments, prefix=pre, cache=cache, device=device,
-                             condition=cond, guidance=guidance)
+                             condition=cond, guidance=guidance, cap_rooms=cap)
         return decode_sequences(ae, seqs, order, device, marker_base=marker_base), [len(s) for s in seqs]
 
-    extra = {"guidance": guidance} if tf.conditional else {}
+    extra = {"guidance": guidance, **({"cap_rooms": True} if cap_rooms else {})} if tf.conditional else {}
     return cfg.model, order, top_k, extra, draw
 
 
@@ -285,6 +298,7 @@ def sample_houses(
     conditions=None,
     guidance: float = 1.0,
     tries: int = 1,
+    cap_rooms: bool = False,
 ) -> SampleReport:
     """Sample ``n`` houses into ``out`` (see the module docstring).
 
@@ -306,7 +320,10 @@ def sample_houses(
     kept are the model's own, given that they obey); a house that never does
     is written from its last valid draw. The manifest's ``rejection`` then
     says, per house, how many draws it took and whether it obeys, and how
-    many houses' first draws obeyed (the model's own rate).
+    many houses' first draws obeyed (the model's own rate). ``cap_rooms``
+    never starts a room of a class that already has the rooms its condition
+    asks for (the marker is masked; recorded in the manifest): the model's
+    houses, given that no asked class has too many rooms.
     """
     import time
 
@@ -336,8 +353,10 @@ def sample_houses(
         raise UsageError(f"--tries {tries}: give at least 1")
     if tries > 1 and cond_dicts is None:
         raise UsageError("--tries draws again until a house obeys its condition: give --condition or --condition-file")
+    if cap_rooms and cond_dicts is None:
+        raise UsageError("--cap-rooms caps the rooms a condition asks for: give --condition or --condition-file")
     model, order, top_k, extra, draw = _sampler(ck, device, temperature, top_k, top_p, max_segments, pre, cache,
-                                                guidance)
+                                                guidance, cap_rooms)
     out = Path(out)
     _prepare_out(out, overwrite)
     houses: list[House] = []

@@ -11,7 +11,10 @@ inside one); the marker's segment is then four copies of it. A conditional
 model samples with classifier-free guidance: the next token's logits are
 ``u + s (c - u)`` for the logits ``c`` given the condition and ``u`` given
 none, ``s`` the guidance (1: ``c`` alone, 0: ``u`` alone, each from one
-pass; otherwise both, in two states).
+pass; otherwise both, in two states). With ``cap_rooms`` the sampler never
+starts a room of a class that already has as many rooms as the condition
+asks for: a marker that would exceed an asked count is masked, as the end
+token is inside a segment (fewer rooms than asked are still possible).
 """
 
 from __future__ import annotations
@@ -70,6 +73,7 @@ def sample_tokens(
     device="cpu",
     condition: torch.Tensor | None = None,
     guidance: float = 1.0,
+    cap_rooms: tuple[torch.Tensor, torch.Tensor] | None = None,
 ) -> list[np.ndarray]:
     """Sample ``batch`` token sequences.
 
@@ -90,6 +94,11 @@ def sample_tokens(
         A conditional model's condition per sequence (None: every slot free).
     guidance : float
         Classifier-free guidance scale (1: conditional, 0: unconditional).
+    cap_rooms : (asked (batch, R) int64, classes (markers, R) bool), optional
+        Per sequence the rooms asked per room slot (-1 free), and which slots
+        each marker counts for (:func:`~housewire_model.conditioning.asked_rooms`,
+        :func:`~housewire_model.conditioning.marker_classes`): markers that
+        would exceed an asked count are never drawn.
 
     Returns
     -------
@@ -132,6 +141,16 @@ def sample_tokens(
                 for st in states:
                     model.next_logits(st, cache=True)
             push(t.expand(batch).clone())
+    if cap_rooms is not None:
+        if not markers:
+            raise ValueError("cap_rooms needs a model with room-type tokens")
+        asked = torch.as_tensor(cap_rooms[0], dtype=torch.long, device=device)
+        classes = torch.as_tensor(cap_rooms[1], dtype=torch.long, device=device)  # (markers, R)
+        counted = torch.zeros_like(asked)
+        if n_pre:  # a prefix's markers count too
+            firsts = pre[: n_pre - n_pre % TOKENS_PER_SEGMENT].reshape(-1, TOKENS_PER_SEGMENT)[:, 0] - base
+            for t in firsts[(firsts >= 0) & (firsts < markers)]:
+                counted = counted + classes[t]
     done = torch.zeros(batch, dtype=torch.bool, device=device)
     length = torch.full((batch,), max_segments, dtype=torch.long, device=device)
     first = state.tokens[-(n_pre % TOKENS_PER_SEGMENT)] if n_pre % TOKENS_PER_SEGMENT else None
@@ -145,11 +164,19 @@ def sample_tokens(
                 logits[:, end] = float("-inf")
             if markers and (j != 0 or seg + 1 == max_segments):  # a marker starts a segment, never the last one
                 logits[:, base:] = float("-inf")
+            elif cap_rooms is not None:  # j == 0: no marker of a class already at its asked count
+                full = (asked >= 0) & (counted >= asked)  # (B, R)
+                excess = (full.long() @ classes.T) > 0  # (B, markers)
+                logits[:, base:base + markers] = logits[:, base:base + markers].masked_fill(excess, float("-inf"))
             tok = choose(logits, temperature, top_k, generator)
             if markers and j != 0:  # a marker's segment is four copies of it
                 tok = torch.where(first >= base, first, tok)
         if j == 0:
             first = tok
+            if cap_rooms is not None:
+                m = tok - base
+                is_marker = (m >= 0) & (m < markers) & ~done
+                counted = counted + classes[m.clamp(0, markers - 1)] * is_marker[:, None]
             ended = (tok == end) & ~done
             length[ended] = seg
             done |= ended

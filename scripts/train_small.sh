@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
-# Reproduces checkpoints/synthetic-small.pt in two stages.
+# Reproduces checkpoints/synthetic-small.pt in three stages.
 #  1. 2,400 synthetic plans (seed 13), built with the defaults (hip roofs, semantic order, 9:1 split); the small
 #     preset trained for 4,000 + 4,000 steps on their 2,170 training houses (about 1 hour on an idle 2-core CPU).
 #     Its held-out loss is lowest at transformer step 3,000: after that it memorizes its 2,170 houses.
 #  2. 12,000 more plans (seed 113: 10,848 training houses, five times as many); the transformer of stage 1 at step
 #     3,000 trained on for 4,000 steps at a peak rate of 1e-3 (hwire train transformer --init), its autoencoder kept.
-# Then the learning curve of both stages (64 samples at every 1,000 steps, benched against stage 1's 230 test houses,
+#  3. 12,000 more plans again (seed 213: 10,802 training houses); the transformer of stage 2 trained on for 4,000 more
+#     steps at a peak rate of 1e-3, its autoencoder kept.
+# Then the learning curve of each stage (64 samples at every 1,000 steps, benched against stage 1's 230 test houses,
 # with the held-out loss), and the last checkpoint packed (float16). A killed run continues where it stopped.
 #
 #   bash scripts/train_small.sh [RUN_DIR]        (default runs/synthetic-small)
@@ -21,9 +23,14 @@ $HW train --data "$OUT/dataset" -o "$OUT/run" --config small --steps 4000 --resu
 $HW build-dataset "$OUT/more-plans" -o "$OUT/more" --seed 113 2>/dev/null
 $HW train transformer --data "$OUT/more" -o "$OUT/run2" --init "$OUT/run/transformer/snapshots/step-003000.pt" \
   --set train_transformer.lr=1e-3 --steps 4000 --resume -q
+[ -f "$OUT/more2-plans/.done" ] || { $HW synth-plans -n 12000 -o "$OUT/more2-plans" --seed 213 2>/dev/null && touch "$OUT/more2-plans/.done"; }
+$HW build-dataset "$OUT/more2-plans" -o "$OUT/more2" --seed 213 2>/dev/null
+$HW train transformer --data "$OUT/more2" -o "$OUT/run3" --init "$OUT/run2/transformer/last.pt" \
+  --set train_transformer.lr=1e-3 --steps 4000 --resume -q
 $PY benchmarks/learning_curve.py --run "$OUT/run" --reference "$OUT/dataset" -n 64 --points 2048
 $PY benchmarks/learning_curve.py --run "$OUT/run2" --reference "$OUT/dataset" -n 64 --points 2048
-$HW pack "$OUT/run2/transformer/last.pt" -o checkpoints/synthetic-small.pt \
-  --note "dataset=hwire synth-plans -n 12000 --seed 113; hwire build-dataset --seed 113 (defaults)" \
-  --note "started_from=the small preset's transformer at step 3000 on hwire synth-plans -n 2400 --seed 13 (4000 + 4000 steps)" \
+$PY benchmarks/learning_curve.py --run "$OUT/run3" --reference "$OUT/dataset" -n 64 --points 2048
+$HW pack "$OUT/run3/transformer/last.pt" -o checkpoints/synthetic-small.pt \
+  --note "dataset=hwire synth-plans -n 12000 --seed 213; hwire build-dataset --seed 213 (defaults)" \
+  --note "started_from=stage 2: the small preset's transformer at step 3000 on hwire synth-plans -n 2400 --seed 13, then 4000 steps on hwire synth-plans -n 12000 --seed 113" \
   --note "recipe=bash scripts/train_small.sh"

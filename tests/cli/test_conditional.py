@@ -47,6 +47,10 @@ def test_train_conditional_then_sample_for_a_condition(tiny_dataset, tmp_path):
     run = tmp_path / "cond"
     r = _run("train", "--data", tiny_dataset, "-o", run, "--conditional", "--steps", "2", "-q")
     assert r.exit_code == 0, r.output
+    from housewire_model.checkpoint import load_checkpoint
+
+    tc = load_checkpoint(run / "transformer" / "last.pt")["config"]["transformer"]
+    assert tc["conditional"] and tc["room_tokens"] and tc["remaining_counts"]  # what --conditional turns on
     out = tmp_path / "samples"
     r = _run("sample", "--checkpoint", run, "-n", "3", "--batch", "2", "--max-segments", "30", "--condition", PROGRAM,
              "--guidance", "2", "-o", out, "-q")

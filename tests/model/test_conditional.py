@@ -229,7 +229,7 @@ def conditional_run(trained_run, distinct_programs, tmp_path_factory):
     from tests.helpers import overfit_config
 
     cfg = overfit_config(250, 250)
-    cfg.transformer.conditional = cfg.transformer.room_tokens = True
+    cfg.transformer.conditional = cfg.transformer.room_tokens = cfg.transformer.remaining_counts = True  # --conditional
     out = tmp_path_factory.mktemp("condrun") / "run"
     train_transformer(distinct_programs, out, cfg, trained_run / "autoencoder" / "last.pt", device="cpu",
                       progress=False)
@@ -339,3 +339,73 @@ def test_tries_need_a_condition(conditional_run, tmp_path):
 
     with pytest.raises(UsageError, match="--tries"):
         sample_houses(conditional_run, 2, tmp_path / "s", tries=3, progress=False, device="cpu")
+
+
+def _marker_counts(seqs, m, classes) -> np.ndarray:
+    """Per sequence, the markers of each room slot: (B, R)."""
+    out = []
+    for s in seqs:
+        t = s[:, 0][s[:, 0] >= m.marker_base] - m.marker_base
+        out.append(classes[t].sum(0))
+    return np.stack(out)
+
+
+@pytest.mark.parametrize("cache", [True, False])
+def test_cap_rooms_never_starts_a_room_beyond_the_asked_count(cache):
+    from housewire_model.conditioning import asked_rooms, marker_classes
+
+    m = _model()
+    v = default_vocab()
+    with torch.no_grad():  # bedrooms (a master room) and bathrooms likely
+        m.to_logits.bias[m.marker_base + 1] += 3.0
+        m.to_logits.bias[m.marker_base + 3] += 3.0
+    cond = torch.from_numpy(np.stack([v.encode(Condition({"bedroom": 1, "bathroom": 0}))] * 4))
+    classes = marker_classes(v, m.markers)
+    asked = asked_rooms(cond.numpy(), v)
+    g = lambda: torch.Generator().manual_seed(3)  # noqa: E731
+    kw = dict(temperature=1.0, top_k=None, max_segments=40, min_segments=30, cache=cache, condition=cond)
+    free = _marker_counts(sample_tokens(m, 4, g(), **kw), m, classes)
+    capped_seqs = sample_tokens(m, 4, g(), **kw, cap_rooms=(torch.from_numpy(asked), torch.from_numpy(classes)))
+    capped = _marker_counts(capped_seqs, m, classes)
+    bed, bath = v.room_classes.index("bedroom"), v.room_classes.index("bathroom")
+    assert (free[:, bed] > 1).any() and (free[:, bath] > 0).any()  # the model alone writes too many
+    assert (capped[:, bed] <= 1).all() and (capped[:, bath] == 0).all()
+    assert capped.sum() > 0  # other rooms are still started (free classes are not capped)
+    # the same draws until a capped marker would have been drawn
+    assert np.array_equal(capped_seqs[0][:1], sample_tokens(m, 4, g(), **kw)[0][:1])
+
+
+def test_cap_rooms_needs_a_condition(conditional_run, tmp_path):
+    from housewire_data.format.errors import UsageError
+    from housewire_model.generate import sample_houses
+
+    with pytest.raises(UsageError, match="--cap-rooms"):
+        sample_houses(conditional_run, 2, tmp_path / "s", cap_rooms=True, progress=False, device="cpu")
+
+
+def test_capped_samples_never_have_more_rooms_of_an_asked_class_and_say_so(conditional_run, distinct_programs,
+                                                                           tmp_path):
+    import json
+
+    from housewire_model.generate import sample_houses
+
+    hs = read_dataset(distinct_programs, "train")
+    longest = max(len(hs[i].lines) for i in range(len(hs))) + 16
+    asked = {"bedroom": 1, "bathroom": 0}
+    kw = dict(conditions=[Condition(asked)], temperature=1.5, batch=4, seed=3, progress=False, device="cpu",
+              max_segments=longest)
+    sample_houses(conditional_run, 8, tmp_path / "free", **kw)
+    sample_houses(conditional_run, 8, tmp_path / "capped", cap_rooms=True, **kw)
+    manifest = json.loads((tmp_path / "capped" / "manifest.json").read_text())
+    assert manifest["cap_rooms"] is True
+    assert "cap_rooms" not in json.loads((tmp_path / "free" / "manifest.json").read_text())
+
+    def over(folder) -> list[bool]:
+        from housewire_data.format.open import open_houses
+
+        got = open_houses(folder)
+        rooms = [house_condition(got[i]).rooms for i in range(len(got))]
+        return [any(r.get(c, 0) > n for c, n in asked.items()) for r in rooms]
+
+    assert not any(over(tmp_path / "capped"))
+    assert any(over(tmp_path / "free"))  # the 16 programs have bathrooms: the model alone writes them

@@ -21,8 +21,9 @@ def test_it_is_the_small_preset_packed_with_its_provenance(packed):
     assert CHECKPOINT.stat().st_size <= 25 * 2**20
     assert packed["config"]["name"] == "small" and packed["weights"] == "float16" and "optimizer" not in packed
     params = packed["dataset_parameters"]
-    # scripts/train_small.sh's second stage: 12,000 plans of seed 113, from the first stage's step 3,000
-    assert params["parameters"]["seed"] == 113 and params["parameters"]["roof"] == "hip"
+    # scripts/train_small.sh's third stage: 12,000 plans of seed 213, from the second stage (which started
+    # from the first stage's step 3,000)
+    assert params["parameters"]["seed"] == 213 and params["parameters"]["roof"] == "hip"
     assert params["parameters"]["order"] == "semantic" and params["counts"]["train"] >= 10000
     train = packed["training"]
     assert train["autoencoder"]["steps"] == packed["config"]["train_autoencoder"]["steps"]
