@@ -1,9 +1,17 @@
 #!/usr/bin/env bash
-# Reproduces checkpoints/synthetic-small-conditional.pt: the 2,400 synthetic plans of the shipped checkpoint (seed 13)
-# built with --roof mixed (hip, gable or mansard per plan), the small preset trained conditionally from scratch
-# (hwire train --conditional, 4,000 + 4,000 steps: the autoencoder on the mixed roofs, then the transformer with
-# room-type tokens and the condition as prefix embeddings; about 2 hours beside another training on the 2-core CPU, a killed run continues where
-# it stopped), then two conditions sampled, checked, drawn and the last checkpoint packed (float16).
+# Reproduces checkpoints/synthetic-small-conditional.pt in three stages, on plans built with --roof mixed (hip, gable or
+# mansard per plan):
+#  1. 2,400 synthetic plans (seed 13); the small preset trained conditionally from scratch (4,000 + 4,000 steps: the
+#     autoencoder on the mixed roofs, then the transformer with room-type tokens and the condition as prefix
+#     embeddings), without transformer.remaining_counts (which --conditional now turns on).
+#  2. 12,000 more plans (seed 113: 10,848 training houses); the transformer of stage 1 at step 3,000 trained on for
+#     4,000 steps at a peak rate of 1e-3 (hwire train transformer --init), its autoencoder kept.
+#  3. That transformer with transformer.remaining_counts (each segment reads the rooms still to come), 5,000 steps at a
+#     peak rate of 1e-3 on the same houses. The shipped checkpoint got there in two runs: 2,000 steps of a 3,000-step
+#     schedule with the coarse-input table alone (an earlier form of the option), then 3,000 steps with both tables;
+#     this single run is the same recipe in the option's final form, not the same bytes.
+# About 3.5 hours beside another training on the 2-core CPU; a killed run continues where it stopped. Then 64 houses
+# for each of two conditions, with and without --cap-rooms, checked and drawn, and the last checkpoint packed (float16).
 #
 #   bash scripts/train_conditional.sh [RUN_DIR]        (default runs/synthetic-small-conditional)
 set -euo pipefail
@@ -15,12 +23,23 @@ B="two bedrooms, one bathroom and a mansard roof"
 mkdir -p "$OUT"
 [ -f "$OUT/plans/.done" ] || { $HW synth-plans -n 2400 -o "$OUT/plans" --seed 13 2>/dev/null && touch "$OUT/plans/.done"; }
 $HW build-dataset "$OUT/plans" -o "$OUT/dataset" --seed 13 --roof mixed 2>/dev/null
-$HW train --conditional --data "$OUT/dataset" -o "$OUT/run" --config small --steps 4000 --resume -q
-$HW sample --checkpoint "$OUT/run" -n 16 --batch 8 --condition "$A" -o "$OUT/samples-a" --seed 0 --overwrite -q
-$HW sample --checkpoint "$OUT/run" -n 16 --batch 8 --condition "$B" -o "$OUT/samples-b" --seed 0 --overwrite -q
-$HW bench "$OUT/samples-a" --conditions --json "$OUT/conditions-a.json"
-$HW bench "$OUT/samples-b" --conditions --json "$OUT/conditions-b.json"
+$HW train --conditional --data "$OUT/dataset" -o "$OUT/run" --config small --steps 4000 --resume -q \
+  --set transformer.remaining_counts=false
+[ -f "$OUT/more-plans/.done" ] || { $HW synth-plans -n 12000 -o "$OUT/more-plans" --seed 113 2>/dev/null && touch "$OUT/more-plans/.done"; }
+$HW build-dataset "$OUT/more-plans" -o "$OUT/more" --seed 113 --roof mixed 2>/dev/null
+$HW train transformer --conditional --data "$OUT/more" -o "$OUT/run2" --init "$OUT/run/transformer/snapshots/step-003000.pt" \
+  --set transformer.remaining_counts=false --set train_transformer.lr=1e-3 --steps 4000 --resume -q
+$HW train transformer --conditional --data "$OUT/more" -o "$OUT/run3" --init "$OUT/run2/transformer/last.pt" \
+  --set train_transformer.lr=1e-3 --steps 5000 --resume -q
+for cap in "" --cap-rooms; do
+  for c in a b; do
+    text=$A; [ $c = b ] && text=$B
+    $HW sample --checkpoint "$OUT/run3" -n 64 --batch 16 --condition "$text" -o "$OUT/samples-$c$cap" --seed 0 \
+      --overwrite -q $cap
+    $HW bench "$OUT/samples-$c$cap" --conditions --json "$OUT/conditions-$c$cap.json"
+  done
+done
 $PY scripts/conditions_figure.py "$OUT/samples-a" "$OUT/samples-b" -n 4 -o docs/img/conditions.png
-$HW pack "$OUT/run/transformer/last.pt" -o checkpoints/synthetic-small-conditional.pt \
-  --note "dataset=hwire synth-plans -n 2400 --seed 13; hwire build-dataset --seed 13 --roof mixed" \
+$HW pack "$OUT/run3/transformer/last.pt" -o checkpoints/synthetic-small-conditional.pt \
+  --note "dataset=hwire synth-plans -n 12000 --seed 113; hwire build-dataset --seed 113 --roof mixed" \
   --note "recipe=bash scripts/train_conditional.sh"

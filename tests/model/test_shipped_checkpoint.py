@@ -43,3 +43,25 @@ def test_it_samples_valid_houses_and_the_same_bytes_twice(tmp_path):
     assert [p.name for p in runs[0]] == [p.name for p in runs[1]]
     for a, b in zip(*runs):
         assert a.read_bytes() == b.read_bytes()
+
+
+CONDITIONAL = CHECKPOINT.with_name("synthetic-small-conditional.pt")
+
+
+def test_the_conditional_checkpoint_counts_rooms_and_samples_capped_houses(tmp_path):
+    from housewire_data.condition import Condition, house_condition
+    from housewire_data.format.open import open_houses
+    from housewire_model.checkpoint import load_checkpoint
+    from housewire_model.generate import sample_houses
+
+    ck = load_checkpoint(CONDITIONAL, kind="transformer")
+    tc = ck["config"]["transformer"]
+    assert tc["conditional"] and tc["room_tokens"] and tc["remaining_counts"] and ck["weights"] == "float16"
+    asked = {"bedroom": 2, "bathroom": 1}
+    r = sample_houses(CONDITIONAL, 3, tmp_path / "s", seed=0, batch=3, device="cpu", progress=False,
+                      conditions=[Condition(asked, roof="gable")], cap_rooms=True)
+    assert r.written >= 2 and validate_path(tmp_path / "s") == []
+    hs = open_houses(tmp_path / "s")
+    for i in range(len(hs)):
+        rooms = house_condition(hs[i]).rooms
+        assert all(rooms.get(c, 0) <= n for c, n in asked.items()), rooms
