@@ -39,7 +39,7 @@ for cap in "" --cap-rooms; do
     $HW bench "$OUT/samples-$c$cap" --conditions --json "$OUT/conditions-$c$cap.json"
   done
 done
-$PY scripts/conditions_figure.py "$OUT/samples-a" "$OUT/samples-b" -n 4 -o docs/img/conditions.png
+$PY scripts/conditions_figure.py "$OUT/samples-a--cap-rooms" "$OUT/samples-b--cap-rooms" -n 4 -o docs/img/conditions.png
 $HW pack "$OUT/run3/transformer/last.pt" -o checkpoints/synthetic-small-conditional.pt \
   --note "dataset=hwire synth-plans -n 12000 --seed 113; hwire build-dataset --seed 113 --roof mixed" \
   --note "recipe=bash scripts/train_conditional.sh"
