@@ -100,10 +100,13 @@ def default_vocab() -> ConditionVocab:
     return ConditionVocab(tuple(ROOM_CLASSES), tuple(ROOF_STYLES), tuple(FOOTPRINT_BUCKETS))
 
 
-def marker_classes(vocab: ConditionVocab, markers: int) -> np.ndarray:
-    """Which room slots each room-type marker counts for: (markers, R) bool (the unknown marker: none)."""
-    out = np.zeros((markers, len(vocab.room_classes)), bool)
-    for r, codes in enumerate(vocab.room_codes()):
+def marker_classes(room_codes: tuple[tuple[int, ...], ...], markers: int) -> np.ndarray:
+    """Which room slots each room-type marker counts for: (markers, R) bool (the unknown marker: none).
+
+    ``room_codes``: per room slot, the RPLAN codes it counts (:meth:`ConditionVocab.room_codes`).
+    """
+    out = np.zeros((markers, len(room_codes)), bool)
+    for r, codes in enumerate(room_codes):
         out[list(codes), r] = True
     return out
 

@@ -224,7 +224,7 @@ def _sampler(ck: dict[str, Any], device, temperature: float, top_k: int | None, 
         if marker_base is None or not ck.get("condition_vocab"):
             raise UsageError("--cap-rooms needs a conditional checkpoint with room-type tokens (hwire train --conditional)")
         vocab = ConditionVocab.from_dict(ck["condition_vocab"])
-        classes = torch.from_numpy(marker_classes(vocab, tf.markers))
+        classes = torch.from_numpy(marker_classes(vocab.room_codes(), tf.markers))
 
     def draw(b, g, condition=None):
         cond = None if condition is None else torch.from_numpy(condition).to(device)

@@ -168,9 +168,9 @@ class CoarseToFineTransformer(nn.Module):
                 raise ValueError("transformer.remaining_counts needs a conditional model with room_tokens")
             if not room_codes or len(room_codes) > len(self.condition_sizes) - 2:  # the room slots
                 raise ValueError("transformer.remaining_counts needs each room slot's RPLAN codes")
-            table = torch.zeros(self.markers, len(room_codes), dtype=torch.long)
-            for r, codes in enumerate(room_codes):
-                table[list(codes), r] = 1
+            from .conditioning import marker_classes
+
+            table = torch.from_numpy(marker_classes(room_codes, self.markers)).long()
             self.register_buffer("_marker_class", table, persistent=False)  # (markers, R): a marker's classes
             self._max_count = self.condition_sizes[0] - 1
             values = self._max_count + 3  # free, over, 0 .. max_count left

@@ -360,7 +360,7 @@ def test_cap_rooms_never_starts_a_room_beyond_the_asked_count(cache):
         m.to_logits.bias[m.marker_base + 1] += 3.0
         m.to_logits.bias[m.marker_base + 3] += 3.0
     cond = torch.from_numpy(np.stack([v.encode(Condition({"bedroom": 1, "bathroom": 0}))] * 4))
-    classes = marker_classes(v, m.markers)
+    classes = marker_classes(v.room_codes(), m.markers)
     asked = asked_rooms(cond.numpy(), v)
     g = lambda: torch.Generator().manual_seed(3)  # noqa: E731
     kw = dict(temperature=1.0, top_k=None, max_segments=40, min_segments=30, cache=cache, condition=cond)
