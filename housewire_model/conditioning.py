@@ -28,7 +28,7 @@ if TYPE_CHECKING:
     import torch
 
 __all__ = ["MAX_COUNT", "ConditionVocab", "default_vocab", "encode_conditions", "house_values", "drop_condition",
-           "marker_classes", "asked_rooms", "read_condition_file"]
+           "marker_classes", "count_markers", "asked_rooms", "read_condition_file"]
 
 
 @dataclass(frozen=True)
@@ -109,6 +109,32 @@ def marker_classes(room_codes: tuple[tuple[int, ...], ...], markers: int) -> np.
     for r, codes in enumerate(room_codes):
         out[list(codes), r] = True
     return out
+
+
+def count_markers(first: "torch.Tensor", classes: "torch.Tensor", marker_base: int) -> "torch.Tensor":
+    """The rooms of each room slot begun so far, counted from the segments' first tokens.
+
+    The one count both the transformer's remaining counts and the sampler's
+    ``cap_rooms`` read, so that the two never disagree.
+
+    Parameters
+    ----------
+    first : (B, S) int64
+        Each segment's first token; a room-type marker is ``marker_base + t``.
+    classes : (markers, R) int64
+        Which room slots each marker counts for (:func:`marker_classes`).
+    marker_base : int
+        The first marker's token.
+
+    Returns
+    -------
+    (B, S, R) int64
+        After segment ``s`` (its own marker counted), the markers of each
+        slot's classes among segments ``0 .. s``.
+    """
+    m = first - marker_base
+    is_marker = (m >= 0) & (m < classes.shape[0])
+    return (classes[m.clamp(0, classes.shape[0] - 1)] * is_marker[..., None]).cumsum(1)
 
 
 def asked_rooms(values: np.ndarray, vocab: ConditionVocab) -> np.ndarray:

@@ -22,6 +22,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 
+from .conditioning import count_markers
 from .transformer import TOKENS_PER_SEGMENT
 
 __all__ = ["default_top_k", "choose", "sample_tokens"]
@@ -146,11 +147,6 @@ def sample_tokens(
             raise ValueError("cap_rooms needs a model with room-type tokens")
         asked = torch.as_tensor(cap_rooms[0], dtype=torch.long, device=device)
         classes = torch.as_tensor(cap_rooms[1], dtype=torch.long, device=device)  # (markers, R)
-        counted = torch.zeros_like(asked)
-        if n_pre:  # a prefix's markers count too
-            firsts = pre[: n_pre - n_pre % TOKENS_PER_SEGMENT].reshape(-1, TOKENS_PER_SEGMENT)[:, 0] - base
-            for t in firsts[(firsts >= 0) & (firsts < markers)]:
-                counted = counted + classes[t]
     done = torch.zeros(batch, dtype=torch.bool, device=device)
     length = torch.full((batch,), max_segments, dtype=torch.long, device=device)
     first = state.tokens[-(n_pre % TOKENS_PER_SEGMENT)] if n_pre % TOKENS_PER_SEGMENT else None
@@ -165,6 +161,10 @@ def sample_tokens(
             if markers and (j != 0 or seg + 1 == max_segments):  # a marker starts a segment, never the last one
                 logits[:, base:] = float("-inf")
             elif cap_rooms is not None:  # j == 0: no marker of a class already at its asked count
+                # the rooms begun so far, a prefix's included, counted as the model counts them (ended
+                # sequences push 0, which counts nothing)
+                counted = (count_markers(torch.stack(state.tokens[::TOKENS_PER_SEGMENT], 1), classes, base)[:, -1]
+                           if seg else torch.zeros_like(asked))
                 full = (asked >= 0) & (counted >= asked)  # (B, R)
                 excess = (full.long() @ classes.T) > 0  # (B, markers)
                 logits[:, base:base + markers] = logits[:, base:base + markers].masked_fill(excess, float("-inf"))
@@ -173,10 +173,6 @@ def sample_tokens(
                 tok = torch.where(first >= base, first, tok)
         if j == 0:
             first = tok
-            if cap_rooms is not None:
-                m = tok - base
-                is_marker = (m >= 0) & (m < markers) & ~done
-                counted = counted + classes[m.clamp(0, markers - 1)] * is_marker[:, None]
             ended = (tok == end) & ~done
             length[ended] = seg
             done |= ended

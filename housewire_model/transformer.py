@@ -49,6 +49,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from .config import TransformerConfig
+from .conditioning import count_markers, marker_classes
 
 __all__ = ["TOKENS_PER_SEGMENT", "SequenceLoss", "CoarseToFineTransformer", "FlatTransformer", "build_transformer"]
 
@@ -168,8 +169,6 @@ class CoarseToFineTransformer(nn.Module):
                 raise ValueError("transformer.remaining_counts needs a conditional model with room_tokens")
             if not room_codes or len(room_codes) > len(self.condition_sizes) - 2:  # the room slots
                 raise ValueError("transformer.remaining_counts needs each room slot's RPLAN codes")
-            from .conditioning import marker_classes
-
             table = torch.from_numpy(marker_classes(room_codes, self.markers)).long()
             self.register_buffer("_marker_class", table, persistent=False)  # (markers, R): a marker's classes
             self._max_count = self.condition_sizes[0] - 1
@@ -206,9 +205,7 @@ class CoarseToFineTransformer(nn.Module):
             1 over (more rooms of the class than asked), ``2 + left`` for
             ``left`` rooms still to come (at most ``max_count``).
         """
-        m = first - self.marker_base
-        is_marker = (m >= 0) & (m < self.markers)
-        counts = (self._marker_class[m.clamp(0, self.markers - 1)] * is_marker[..., None]).cumsum(1)  # (B, S, R)
+        counts = count_markers(first, self._marker_class, self.marker_base)  # (B, S, R)
         R = self._marker_class.shape[1]
         asked = condition[:, None, :R]  # (B, 1, R)
         left = (asked - 1 - counts).clamp(-1, self._max_count) + 2
