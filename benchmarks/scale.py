@@ -88,9 +88,17 @@ def shares(hs: list, n: int, points: int, variant: str, tmp: Path) -> dict:
     return {"shares": out, "seconds": seconds, "total": total, "exact_pairs": exact_pairs}
 
 
-def unit_costs(clouds: list, variant: str, exact_pairs: list, sample: int, rng: np.random.Generator) -> dict:
+def exact_indices(clouds: list, exact_pairs: list) -> list[tuple[int, int]]:
+    """The pairs a pruned run computed exactly (by cloud hash, from its cache) as indices into ``clouds``,
+    the clouds of the same houses in the run's order at the run's point count."""
+    index = {cloud_hash(c): k for k, c in enumerate(clouds)}
+    return [(index[a], index[b]) for a, b in exact_pairs if a in index and b in index]
+
+
+def unit_costs(clouds: list, variant: str, known: list, sample: int, rng: np.random.Generator) -> dict:
     """Seconds per pair: the cheap bound (per row entry), each refinement, the exact value warm
-    and from scratch; and the per-shape set-up of the bounds."""
+    (on ``sample`` of the ``known`` pairs, those a pruned run computed exactly: indices into
+    ``clouds``; random pairs if none) and from scratch; and the per-shape set-up of the bounds."""
     _, _, record = VARIANTS[variant]
     n = len(clouds)
     state = PairState(record, clouds)
@@ -106,8 +114,6 @@ def unit_costs(clouds: list, variant: str, exact_pairs: list, sample: int, rng: 
     pairs = [tuple(int(v) for v in rng.choice(n, size=2, replace=False)) for _ in range(sample)]
     for name, ref in refinements.items():
         costs[name] = sum(timed(ref.pair, i, j) for i, j in pairs) / len(pairs)
-    index = {cloud_hash(c): k for k, c in enumerate(clouds)}
-    known = [(index[a], index[b]) for a, b in exact_pairs if a in index and b in index]
     picks = [known[k] for k in rng.choice(len(known), size=min(sample, len(known)), replace=False)] if known else pairs
     top = len(refinements) + 1
     warm_times = []
@@ -177,12 +183,13 @@ def main() -> None:
                     left = ", ".join(f"{k} {v:.2%}" for k, v in r["shares"].items())
                     print(f"{variant:10} {points:>6} {n:>5} {r['total']:>9} {r['seconds']:>8.1f}  {left}", flush=True)
         costs: dict = {}
-        for points in cost_points:
+        known: dict = {}  # per variant, the pairs the pruned run at the largest N computed exactly
+        for points in cost_points:  # ascending: a point count without its own runs takes the pairs of one with
             clouds = point_clouds(hs[: 2 * max(ns)], BenchConfig(points=points, progress=False))
-            src = points if points in shares_points else shares_points[-1]
             for variant in VARIANTS:
-                exact_pairs = measured[(variant, src, max(ns))]["exact_pairs"] if src == points else []
-                costs[(variant, points)] = c = unit_costs(clouds, variant, exact_pairs, sample, rng)
+                if points in shares_points:
+                    known[variant] = exact_indices(clouds, measured[(variant, points, max(ns))]["exact_pairs"])
+                costs[(variant, points)] = c = unit_costs(clouds, variant, known.get(variant, []), sample, rng)
                 print(f"cost, {variant}, {points} points (ms a pair): " + ", ".join(
                     f"{k} {v * 1e3:.3g}" for k, v in c.items()), flush=True)
             costs[("approxmatch", points)] = {"pair": approx_cost(clouds, max(2, sample))}
