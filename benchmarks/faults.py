@@ -45,8 +45,7 @@ def main() -> None:
     print(f"{'input':32} {'houses':>6}  " + "  ".join(f"{p + ' dangl.':>13}" for p in PARTS)
           + f"  {'roof segs':>9}  {'rooms out':>9}  {'houses w/':>9}")
     for path in args.inputs:
-        hs = open_houses(path, args.split if input_kind(path) == "dataset" else None)
-        houses = [hs[i] for i in range(len(hs))]
+        houses = list(open_houses(path, args.split if input_kind(path) == "dataset" else None))
         pooled += houses
         row(str(path), houses)
     if args.pool:

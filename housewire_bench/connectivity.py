@@ -14,7 +14,15 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
-__all__ = ["merged_graph", "vertex_degrees", "cvp", "component_count", "component_kld"]
+__all__ = ["merged_lines", "merged_graph", "vertex_degrees", "cvp", "component_count", "component_kld"]
+
+
+def merged_lines(vertices: np.ndarray, lines: np.ndarray) -> np.ndarray:
+    """Segments (L, 2) int64 on vertex ids where vertices with identical coordinates (rounded to
+    1e-6) share one id; zero-length segments are kept (both ends the same id)."""
+    key = np.round(np.asarray(vertices, np.float64), 6)
+    _, inv = np.unique(key, axis=0, return_inverse=True)
+    return inv.reshape(-1)[np.asarray(lines, np.int64)]
 
 
 def merged_graph(vertices: np.ndarray, lines: np.ndarray) -> tuple[int, np.ndarray]:
@@ -27,10 +35,7 @@ def merged_graph(vertices: np.ndarray, lines: np.ndarray) -> tuple[int, np.ndarr
     lines : (L', 2) int64
         Segments on the merged, compacted vertex ids.
     """
-    key = np.round(np.asarray(vertices, np.float64), 6)
-    _, inv = np.unique(key, axis=0, return_inverse=True)
-    inv = inv.reshape(-1)
-    l = inv[np.asarray(lines, np.int64)]
+    l = merged_lines(vertices, lines)
     l = l[l[:, 0] != l[:, 1]]
     used, compact = np.unique(l, return_inverse=True)
     return len(used), compact.reshape(-1, 2)

@@ -8,8 +8,8 @@ where COV and 1-NN only say *that* they are apart. On built houses every share i
 
 - **Dangling**: a vertex used by a single segment, counted per part (exterior
   walls, room walls, roof) among the vertices that part's segments use.
-  Vertices with identical coordinates (rounded to 1e-6) are one vertex, as in
-  :mod:`.connectivity`.
+  Vertices with identical coordinates (rounded to 1e-6) are one vertex
+  (:func:`.connectivity.merged_lines`, as for CVP).
 - **Outside**: a room-wall vertex whose (x, y) lies outside the bounding box of
   the exterior walls' vertices by more than ``tol``: a room drawn beyond the
   house it belongs to. (The box is a lower bound on the faults: a room in the
@@ -24,15 +24,11 @@ import numpy as np
 
 from housewire_data.format.house import SEMANTIC_EXTERIOR, SEMANTIC_ROOF, SEMANTIC_ROOM, House
 
+from .connectivity import merged_lines
+
 __all__ = ["PARTS", "part_dangling", "rooms_outside", "fault_summary"]
 
 PARTS = {"exterior": SEMANTIC_EXTERIOR, "rooms": SEMANTIC_ROOM, "roof": SEMANTIC_ROOF}
-
-
-def _merged(vertices: np.ndarray, lines: np.ndarray) -> np.ndarray:
-    """Segments (L, 2) on vertex ids where identical coordinates share one id."""
-    _, inv = np.unique(np.round(np.asarray(vertices, np.float64), 6), axis=0, return_inverse=True)
-    return inv.reshape(-1)[np.asarray(lines, np.int64)]
 
 
 def part_dangling(vertices: np.ndarray, lines: np.ndarray, semantic: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -51,7 +47,7 @@ def part_dangling(vertices: np.ndarray, lines: np.ndarray, semantic: np.ndarray)
         Per part of :data:`PARTS`, the vertices its segments use that have
         one segment in all (any part's), and the vertices its segments use.
     """
-    l = _merged(vertices, lines)
+    l = merged_lines(vertices, lines)
     keep = l[:, 0] != l[:, 1]  # a zero-length segment joins nothing
     l, sem = l[keep], np.asarray(semantic)[keep]
     degree = np.bincount(l.ravel(), minlength=len(vertices))
@@ -73,8 +69,10 @@ def rooms_outside(vertices: np.ndarray, lines: np.ndarray, semantic: np.ndarray,
         house without exterior walls has every room vertex outside.
     """
     v = np.asarray(vertices, np.float64)
-    lines, semantic = np.asarray(lines), np.asarray(semantic)
-    room = np.unique(np.round(v[np.unique(lines[semantic == SEMANTIC_ROOM])], 6), axis=0)
+    lines, semantic = np.asarray(lines, np.int64), np.asarray(semantic)
+    in_room = semantic == SEMANTIC_ROOM
+    _, first = np.unique(merged_lines(v, lines)[in_room].ravel(), return_index=True)  # one vertex per coordinate
+    room = v[lines[in_room].ravel()[first]]
     ext = v[np.unique(lines[semantic == SEMANTIC_EXTERIOR])]
     if not len(ext):
         return len(room), len(room)

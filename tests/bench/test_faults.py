@@ -56,7 +56,7 @@ def test_fault_summary_pools_the_houses():
 
 def test_built_houses_have_no_faults(tiny_dataset):
     hs = read_dataset(tiny_dataset)
-    s = fault_summary(hs[i] for i in range(len(hs)))
+    s = fault_summary(hs)
     assert s["houses"] == len(hs) > 0
     assert s["dangling_pct"] == {"exterior": 0.0, "rooms": 0.0, "roof": 0.0}
     assert s["rooms_outside_pct"] == 0.0 and s["roof_segments"] > 4
