@@ -8,8 +8,15 @@ tokens that keep it a plan the builder can raise:
   of it on its row), its first side goes east, a side never runs over a
   pixel of the outline drawn so far, and it may close (a type or end token)
   only where the implied last corner and the two closing sides are free;
+* no walk is led into a dead end: a corner is allowed only where a path of
+  free pixels still leads from it, turning off the side just drawn, back to
+  the pixel below the outline's first corner (:func:`line_moves`), so every
+  outline begun can be closed; a room begins only at the top-left corner of
+  a free 4 x 4 pixel block, where at least its square closes round 16 pixels,
+  and an outline is followed by a room only where such a block is left;
 * a room lies inside the exterior (its sides run over pixels of the
-  exterior's polygon, boundary included) and outside every earlier room;
+  exterior's polygon, boundary included) and outside every earlier room (it
+  closes only where its ring holds no pixel of one);
 * with ``asked`` (a condition's room program, ``{class: count}`` over
   :data:`~housewire_data.condition.ROOM_CLASSES`): a room type is masked once
   any asked class it counts for has its rooms, and the end token until every
@@ -26,6 +33,7 @@ from __future__ import annotations
 from typing import Mapping
 
 import numpy as np
+from scipy import ndimage
 
 from housewire_data.build.image import ring_pixels
 from housewire_data.condition.vocabulary import ROOM_CLASS_CODES
@@ -33,7 +41,7 @@ from housewire_data.condition.vocabulary import ROOM_CLASS_CODES
 from .outlines import GRID
 from .tokens import END, N_TYPES, TYPE_BASE, VOCAB
 
-__all__ = ["PlanGrammar", "fill_ring"]
+__all__ = ["PlanGrammar", "fill_ring", "line_moves"]
 
 
 def fill_ring(corners: np.ndarray) -> np.ndarray:
@@ -58,6 +66,131 @@ def _run(line: np.ndarray, at: int) -> tuple[int, int]:
     while hi + 1 < len(line) and line[hi + 1]:
         hi += 1
     return lo, hi
+
+
+def line_moves(avail: np.ndarray, r: int, c: int, lo: int, hi: int, target: tuple[int, int],
+               along_row: bool = True) -> np.ndarray:
+    """Which moves of the pen along row ``r`` keep a way back to ``target``.
+
+    The pen is at ``(r, c)`` and may move along row ``r`` to any column of
+    ``lo .. hi`` (the free stretch round ``c``); from its new corner the next
+    side turns off the row (up or down). A move to ``x`` is kept if a
+    4-connected path of ``avail`` pixels, not over the side ``c .. x`` just
+    drawn, leads from ``(r - 1, x)`` or ``(r + 1, x)`` to ``target``: any such
+    path, its turns taken as corners, closes the ring, and where none exists
+    no ring does, with one exception: a path running straight up from a
+    corner in the target's column closes nothing (the ring's last corner is
+    implied, so the side into the first corner must begin at a turn, not at
+    a corner drawn), so from such a corner only a path that turns off the
+    column below the target counts (:func:`_turns_off`). A move along a
+    column is this on the transposed arrays (``along_row`` False: no
+    exception, a path along the target's row closes the ring).
+
+    Parameters
+    ----------
+    avail : (H, W) bool
+        Where the outline may still run (``[row, col]``; the pen's pixel not).
+    r, c : int
+        The pen.
+    lo, hi : int
+        The free stretch of row ``r`` round ``c`` (``c`` itself excluded).
+    target : (int, int)
+        The pixel ``(row, col)`` below the outline's first corner.
+    along_row : bool
+        A move along a row of the plan (False: along a column, the arrays
+        transposed).
+
+    Returns
+    -------
+    (hi - lo + 1,) bool
+        For columns ``lo .. hi`` (``c`` False).
+    """
+    H, W = avail.shape
+    rest = avail.copy()
+    rest[r, lo:hi + 1] = False
+    lab, n = ndimage.label(rest)
+    xs = np.arange(lo, hi + 1)
+    none = np.zeros(len(xs), lab.dtype)
+    up = lab[r - 1, lo:hi + 1] if r > 0 else none
+    down = lab[r + 1, lo:hi + 1] if r + 1 < H else none
+    # The stretch's pixels not under the new side still join the parts they touch: on the far side of
+    # the new corner (beyond x), and on the near side of the pen (behind c). Per part: the farthest column
+    # east of c, and west of c, where it touches the stretch.
+    east = np.full(n + 1, -1, np.int64)
+    west = np.full(n + 1, W, np.int64)
+    for side in (up, down):
+        np.maximum.at(east, side[xs > c], xs[xs > c])
+        np.minimum.at(west, side[xs < c], xs[xs < c])
+    east[0], west[0] = -1, W
+    tr, tc = target
+    on_line = tr == r and lo <= tc <= hi
+    if on_line:  # the target is a pixel of the stretch: reached along it, or from its two sides off the row
+        near = [lab[q, tc] for q in (r - 1, r + 1) if 0 <= q < H]
+        near = np.unique([v for v in near if v > 0]).astype(np.int64)
+    elif 0 <= tr < H and 0 <= tc < W and avail[tr, tc]:
+        near = np.array([lab[tr, tc]], np.int64)
+    else:
+        return np.zeros(len(xs), bool)
+    ok = np.zeros(len(xs), bool)
+    for sign in (1, -1):  # moves east of c, then west
+        go = xs > c if sign > 0 else xs < c
+        if not go.any():
+            continue
+        far = east if sign > 0 else west  # a part reaches beyond x where far * sign > x * sign
+        behind = (west < c) if sign > 0 else (east > c)  # a part touches the stretch behind the pen
+        x = xs[go]
+        t_far = (far[near][:, None] * sign > x * sign).any(0) if len(near) else np.zeros(len(x), bool)
+        t_behind = bool(behind[near].any())
+        if on_line:
+            t_far |= tc * sign > x * sign
+            t_behind |= tc * sign < c * sign
+        # a part joining the stretch behind the pen to the stretch beyond x
+        bridge = (far[behind] * sign).max(initial=-W) > x * sign
+        for s_all in (np.where(xs == tc, 0, up) if along_row and not on_line else up, down):
+            s = s_all[go]
+            s_far = far[s] * sign > x * sign
+            s_behind = behind[s]
+            ok[go] |= (s > 0) & (np.isin(s, near) | (s_far & t_far) | (s_behind & t_behind)
+                                 | (s_far & t_behind & bridge) | (s_behind & t_far & bridge))
+    ok[xs == c] = False
+    if along_row and not on_line and lo <= tc <= hi and tc != c and r > 0 and not ok[tc - lo]:
+        ok[tc - lo] = _turns_off(avail, r, c, tc, tr)
+    if on_line:  # a side over the target, or a corner on it, leaves no way in
+        ok[((tc > c) & (xs >= tc)) | ((tc < c) & (xs <= tc))] = False
+    return ok
+
+
+def _turns_off(avail: np.ndarray, r: int, c: int, tc: int, tr: int) -> bool:
+    """Whether, after a side along row ``r`` from column ``c`` to the target's column ``tc``, a path goes up
+    that column and turns off it at some row ``q`` (``tr < q < r``) to reach the target ``(tr, tc)`` again from
+    the side or from below (:func:`line_moves`' exception; exact, one labelling per row tried)."""
+    side = avail.copy()
+    a, b = sorted((c, tc))
+    side[r, a:b + 1] = False
+    for q in range(r - 1, tr, -1):
+        if not side[q, tc]:
+            return False
+        side[q, tc] = False  # the side up the column, to the turn at row q
+        exits = [(q, x) for x in (tc - 1, tc + 1) if 0 <= x < avail.shape[1] and side[q, x]]
+        if not exits:
+            continue
+        lab, _ = ndimage.label(side)
+        # the target is entered from a free neighbour: below it (the column above q), or beside it
+        ins = {lab[y, x] for y, x in ((tr + 1, tc), (tr, tc - 1), (tr, tc + 1))
+               if 0 <= x < avail.shape[1] and y < avail.shape[0] and lab[y, x] > 0}
+        if any(lab[y, x] in ins for y, x in exits):
+            return True
+    return False
+
+
+def _blocks(free: np.ndarray, k: int) -> np.ndarray:
+    """(H - 1, W - 1) bool: the pixels that are the top-left corner of a free ``k`` x ``k`` block (k >= 2)."""
+    n0, n1 = free.shape[0] - k + 1, free.shape[1] - k + 1
+    out = np.ones((n0, n1), bool)
+    for dr in range(k):
+        for dc in range(k):
+            out &= free[dr:dr + n0, dc:dc + n1]
+    return np.pad(out, ((0, k - 2), (0, k - 2)))
 
 
 class PlanGrammar:
@@ -92,8 +225,9 @@ class PlanGrammar:
         self.j = 0
         self.r0 = self.c0 = self.r = self.c = -1
         self.corners: list[tuple[int, int]] = []
-        f = self.free
-        self._block = f[:-1, :-1] & f[:-1, 1:] & f[1:, :-1] & f[1:, 1:]  # a free 2 x 2 from here
+        self._fill_key: tuple | None = None
+        # where an outline may begin: a free 2 x 2 block for the exterior, 4 x 4 for a room (its 16 pixels)
+        self._block = _blocks(self.free, 2 if self.rooms == 0 else 4)
 
     # ------------------------------------------------------------------ rules
 
@@ -105,7 +239,26 @@ class PlanGrammar:
         a, b = (c0, c - 1) if c0 < c else (c + 1, c0)
         if not ok[r, a:b + 1].all() or not ok[r0 + 1:r, c0].all():
             return False
-        return self.rooms == 0 or _pixels(self.corners + [(c0, r)]) >= self.min_room
+        if self.rooms == 0:
+            return True
+        # a room encloses at least min_room pixels, and no pixel of an earlier room (a ring round one)
+        return _pixels(self.corners + [(c0, r)]) >= self.min_room and not (self._filled() & ~self.free).any()
+
+    def _filled(self) -> np.ndarray:
+        """The pixels (GRID, GRID) of the outline closed here (cached per corner)."""
+        key = (len(self.corners), self.r)
+        if self._fill_key != key:
+            self._fill_key, self._fill = key, fill_ring(np.asarray(self.corners + [(self.c0, self.r)]))
+        return self._fill
+
+    def _free_after(self) -> np.ndarray:
+        """Where later rooms may be once the outline closes here: the exterior's polygon, or what the room leaves."""
+        filled = self._filled()
+        return filled if self.rooms == 0 else self.free & ~filled
+
+    def _next_room_fits(self) -> bool:
+        """Whether a room may still begin once the outline closes here (a free 4 x 4 block is left)."""
+        return bool(_blocks(self._free_after(), 4).any())
 
     def _type_ok(self) -> np.ndarray:
         ok = np.ones(N_TYPES, bool)
@@ -139,7 +292,7 @@ class PlanGrammar:
             # one step ahead: from the new corner a vertical side must be possible
             down = fv[r + 1, cols] if r + 1 < GRID else np.zeros(len(cols), bool)
             up = fv[r - 1, cols] & ((r - 1 > self.r0) | (cols > self.c0)) if r - 1 >= self.r0 else False
-            out[cols] = down | up
+            out[cols] = (down | up) & line_moves(fv & self._canon, r, c, lo, hi, (self.r0 + 1, self.c0))
             out[c] = False
         elif room_for_more:  # a row: a side along column c
             fv = self.free & ~self.visited
@@ -149,10 +302,10 @@ class PlanGrammar:
             # one step ahead: from the new corner a horizontal side (or the closing one) must be possible
             right = fv[rows, c + 1] if c + 1 < GRID else np.zeros(len(rows), bool)
             left = fv[rows, c - 1] & ((rows > self.r0) | (c - 1 > self.c0)) if c > 0 else False
-            out[rows] = right | left
+            out[rows] = (right | left) & line_moves((fv & self._canon).T, c, r, lo, hi, (self.c0, self.r0 + 1), False)
             out[r] = False
         if j >= 2 and self._closable():
-            if self.rooms < self.max_rooms and n + 6 < self.max_tokens:
+            if self.rooms < self.max_rooms and n + 6 < self.max_tokens and self._next_room_fits():
                 out[TYPE_BASE:TYPE_BASE + N_TYPES] = self._type_ok()
             out[END] = self._end_ok()
         if not out.any():
@@ -172,10 +325,8 @@ class PlanGrammar:
             self.cut = not self._end_ok() or not self._closable()
             return
         if token >= TYPE_BASE:
-            ring = self.corners + [(self.c0, self.r)]
-            filled = fill_ring(np.asarray(ring))
             # the exterior's polygon is where rooms may be; a room's is where later rooms may not
-            self.free = filled if self.rooms == 0 else self.free & ~filled
+            self.free = self._free_after()
             self.counts[token - TYPE_BASE] += 1
             self.rooms += 1
             self._start_outline()
@@ -186,6 +337,10 @@ class PlanGrammar:
         elif j == 1:
             self.c0 = self.c = token
             self.r = self.r0
+            # the canonical walk stays below its first corner's row, and right of it on that row
+            self._canon = np.zeros((GRID, GRID), bool)
+            self._canon[self.r0 + 1:] = True
+            self._canon[self.r0, self.c0 + 1:] = True
             self.visited[self.r, self.c] = True
             self.corners.append((self.c, self.r))
         elif j % 2 == 0:

@@ -170,6 +170,7 @@ def test_room_program_is_obeyed_by_construction(tiny_dataset):
             if t >= TYPE_BASE:  # a room begins here, or the plan ends
                 want = np.array([all(counts[k] < n for k, n in asked.items() if c in ROOM_CLASS_CODES[k])
                                  for c in range(N_TYPES)])
+                want &= g._next_room_fits()  # and only where a room still fits
                 assert (ok[TYPE_BASE:TYPE_BASE + N_TYPES] == want).all()
                 complete = counts == asked
                 assert ok[END] == complete
@@ -366,3 +367,136 @@ def test_the_shipped_checkpoint_draws_builders_houses(tmp_path):
     assert r.written >= 5, r.invalid
     assert validate_path(tmp_path / "s") == []
     assert cvp((h.vertices, h.lines) for h in read_dataset(tmp_path / "s" / "v1")) == (100.0, 100.0)
+
+
+def _oracle_moves(avail, r, c, lo, hi, target, along_row):
+    """line_moves by brute force: a breadth-first search per move on the grid without the side just drawn,
+    over (pixel, where the path left the target's column): a path going up from a new corner in the target's
+    column may not reach the target straight, and once it turns off at row q it may not reuse that column's
+    pixels from q down."""
+    from collections import deque
+
+    H, W = avail.shape
+    tr, tc = target
+    STRAIGHT, FREE = H, -1
+    out = np.zeros(hi - lo + 1, bool)
+    for x in range(lo, hi + 1):
+        if x == c:
+            continue
+        rest = avail.copy()
+        rest[r, min(c, x):max(c, x) + 1] = False
+        if not rest[tr, tc]:
+            continue
+        seen, todo = set(), deque()
+        for dr in (-1, 1):
+            if 0 <= r + dr < H and rest[r + dr, x]:
+                todo.append((r + dr, x, STRAIGHT if along_row and dr == -1 and x == tc else FREE))
+        while todo:
+            state = todo.popleft()
+            y, z, q = state
+            if state in seen:
+                continue
+            seen.add(state)
+            if (y, z) == (tr, tc):
+                if q != STRAIGHT:
+                    out[x - lo] = True
+                    break
+                continue
+            for dy, dz in ((-1, 0), (1, 0), (0, -1), (0, 1)):
+                ny, nz = y + dy, z + dz
+                if not (0 <= ny < H and 0 <= nz < W and rest[ny, nz]):
+                    continue
+                nq = q
+                if q == STRAIGHT and dy != -1:
+                    nq = y  # turned off the column at row y
+                if 0 <= nq < H and nz == tc and nq <= ny < r:
+                    continue  # the side up the column holds these pixels
+                todo.append((ny, nz, nq))
+    return out
+
+
+def test_line_moves_match_a_brute_force_search():
+    """On random small grids, pens and targets, the moves line_moves keeps are exactly those from which a
+    path of free pixels (not straight up from a corner in the target's column) reaches the target."""
+    from housewire_model.planlift.grammar import _run, line_moves
+
+    # a bridge: the pen's way east of (2, 4) leads back west to the target only through a part of the grid
+    # that joins the row's stretch beyond the new corner to the stretch behind the pen
+    avail = np.array([[1, 0, 1, 1, 1, 1, 1],
+                      [1, 0, 1, 0, 0, 1, 1],
+                      [1, 1, 1, 0, 1, 1, 1],
+                      [1, 1, 1, 0, 1, 1, 1],
+                      [1, 1, 1, 0, 1, 1, 1]], bool)
+    got = line_moves(avail, 2, 3, 0, 6, (0, 0), False)
+    assert got[4] and (got == _oracle_moves(avail, 2, 3, 0, 6, (0, 0), False)).all()
+    rng = np.random.default_rng(0)
+    checked = kept = 0
+    for _ in range(400):
+        H, W = rng.integers(4, 9, 2)
+        avail = rng.random((H, W)) < rng.uniform(0.55, 0.9)
+        r, c = int(rng.integers(H)), int(rng.integers(W))
+        avail[r, c] = False
+        lo, hi = _run(avail[r], c)
+        if lo == hi:
+            continue
+        free = np.argwhere(avail)
+        tr, tc = (int(v) for v in free[rng.integers(len(free))])
+        along = bool(rng.integers(2))
+        got = line_moves(avail, r, c, lo, hi, (tr, tc), along)
+        want = _oracle_moves(avail, r, c, lo, hi, (tr, tc), along)
+        assert (got == want).all(), (avail.astype(int), r, c, lo, hi, (tr, tc), along, got, want)
+        checked += 1
+        kept += int(got.sum())
+    assert checked > 300 and 0 < kept < checked * 4  # both answers occur
+
+
+def test_grammar_allows_every_built_plan_in_every_symmetry(tiny_dataset, real_plans_dir):
+    """Every token of every built plan's sequence (synthetic and real, the grid's 8 symmetries) is allowed
+    where it comes: the dead-end look-ahead refuses no plan the data holds."""
+    from housewire_data.build.house import build_house
+    from housewire_data.plans.rplan import read_plan
+    from housewire_model.planlift.grammar import PlanGrammar
+    from housewire_model.planlift.outlines import house_outlines, transform_plan
+    from housewire_model.planlift.tokens import plan_tokens
+
+    houses = list(read_dataset(tiny_dataset))[:8]
+    houses += [build_house(read_plan(p))[0] for p in sorted(real_plans_dir.glob("*.png"))]
+    n = 0
+    for house in houses:
+        plan = house_outlines(house)
+        for k in range(8):
+            try:
+                seq = plan_tokens(transform_plan(plan, k))
+            except GeometryError:
+                continue
+            g = PlanGrammar()
+            for i, t in enumerate(seq):
+                assert g.allowed()[t], (house.source, k, i)
+                g.push(int(t))
+            assert g.done and not g.cut
+            n += 1
+    assert n >= 8 * len(houses) - 8
+
+
+def test_random_walks_never_reach_a_dead_end():
+    """Walks drawing uniformly among the allowed tokens, with no length limits, are never left with no way
+    on, except where the only way to close a room would enclose fewer than its 16 pixels or an earlier room
+    (the two rules the look-ahead does not see)."""
+    from housewire_model.planlift.grammar import PlanGrammar, _pixels, fill_ring
+    from housewire_model.planlift.tokens import END
+
+    rng = np.random.default_rng(3)
+    whole = stuck = 0
+    for _ in range(25):
+        g = PlanGrammar(max_tokens=10**6, max_rooms=4, max_corners=10**6)
+        while not g.done:
+            ok = g.allowed()
+            if np.flatnonzero(ok).tolist() == [END] and not g._closable():
+                # stuck: only ever while a room is open, at a corner whose closing ring is too small
+                assert g.rooms > 0 and g.j >= 4 and g.j % 2 == 0, (g.j, g.tokens)
+                ring = g.corners + [(g.c0, g.r)]
+                assert _pixels(ring) < 16 or (fill_ring(np.asarray(ring)) & ~g.free).any(), g.tokens
+                stuck += 1
+            g.push(int(rng.choice(np.flatnonzero(ok))))
+        whole += not g.cut
+    assert whole >= 15 and whole + stuck == 25
