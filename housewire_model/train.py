@@ -13,7 +13,10 @@ run's. Checkpoints (``STAGE/last.pt``) are written atomically every
 
 Multi-GPU runs go through torch's DDP: start with ``torchrun --nproc_per_node
 N -m hwire train ...``; each process takes its share of every batch and rank
-0 writes the checkpoints and logs.
+0 writes the checkpoints and logs. With ``HOUSEWIRE_EVERY_RANK_SAVES=1`` in the
+environment every other rank ``r`` also writes its own state, as ``last.pt`` is
+written, to ``STAGE/last.rank{r}.pt`` (the tests check that the ranks stay in
+step).
 """
 
 from __future__ import annotations
@@ -161,6 +164,10 @@ def _loop(
 
     def save(step: int) -> None:
         if rank != 0:
+            if os.environ.get("HOUSEWIRE_EVERY_RANK_SAVES") == "1":
+                d = payload()
+                d.update(step=step, rank=rank, optimizer=opt.state_dict())
+                save_checkpoint(stage_dir / f"last.rank{rank}.pt", d)
             return
         d = payload()
         d.update(step=step, elapsed=elapsed())
