@@ -86,6 +86,7 @@ class StepState:
     prefix: torch.Tensor | None = None  # (B, P, dim) the condition's embeddings (conditional models)
     condition: torch.Tensor | None = None  # (B, A) the condition's values (remaining_counts models)
     coords: list[torch.Tensor] = field(default_factory=list)  # each (B, 12): a complete segment's coordinates (geometry_input)
+    features: list[dict] = field(default_factory=list)  # each the state after a token (PlanLift's occupancy)
 
 
 def _gateloops(n: int, dim: int) -> nn.ModuleList:

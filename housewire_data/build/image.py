@@ -25,7 +25,40 @@ WALL = 3
 
 
 def ring_pixels(ring: np.ndarray, size: int = 256) -> np.ndarray:
-    """The pixels (size, size) ``[row, col]`` inside or on a simple pixel-index ring (K, 2) ``(col, row)``."""
+    """The pixels (size, size) ``[row, col]`` inside or on a simple pixel-index ring (K, 2) ``(col, row)``.
+
+    A rectilinear ring of integer corners (every plan outline) is filled by
+    scanline parity: its sides' pixels, and those whose leftward ray crosses
+    an odd number of its vertical sides (each side counted over rows
+    ``[min, max)``, so a ray through a corner counts once); any other ring
+    through shapely's point-in-polygon test, which gives the same pixels.
+    """
+    p = np.asarray(ring)
+    q = np.roll(p, -1, 0)
+    if np.issubdtype(p.dtype, np.integer) and ((p[:, 0] == q[:, 0]) | (p[:, 1] == q[:, 1])).all():
+        return _rectilinear_pixels(p.astype(np.int64), q.astype(np.int64), size)
+    return _shapely_pixels(p, size)
+
+
+def _rectilinear_pixels(p: np.ndarray, q: np.ndarray, size: int) -> np.ndarray:
+    out = np.zeros((size, size), bool)
+    lo, hi = p.min(0), p.max(0)
+    c0, r0 = int(lo[0]), int(lo[1])
+    box = np.zeros((int(hi[1]) - r0 + 1, int(hi[0]) - c0 + 2), np.int8)
+    for (x1, y1), (x2, y2) in zip(p.tolist(), q.tolist()):
+        if x1 == x2 and y1 != y2:  # a vertical side: toggles the columns right of it on its rows [min, max)
+            a, b = sorted((y1, y2))
+            box[a - r0:b - r0, x1 - c0 + 1] ^= 1
+    inside = (np.cumsum(box, 1) % 2).astype(bool)[:, :-1]
+    for (x1, y1), (x2, y2) in zip(p.tolist(), q.tolist()):  # and the sides themselves
+        a, b = sorted((y1, y2))
+        e, f = sorted((x1, x2))
+        inside[a - r0:b - r0 + 1, e - c0:f - c0 + 1] = True
+    out[r0:r0 + inside.shape[0], c0:c0 + inside.shape[1]] = inside
+    return out
+
+
+def _shapely_pixels(ring: np.ndarray, size: int) -> np.ndarray:
     import shapely
 
     p = np.asarray(ring, np.float64)

@@ -231,13 +231,19 @@ class PlanGrammar:
 
     # ------------------------------------------------------------------ rules
 
-    def _closable(self) -> bool:
+    def closes_here(self) -> bool:
+        """Whether the outline's implied last corner and its two closing sides are free here (its ring then
+        closed; :meth:`allowed` asks more of a room's: its size, no earlier room inside)."""
         r, c, r0, c0 = self.r, self.c, self.r0, self.c0
-        if self.j < 4 or self.j % 2 or r <= r0 or c == c0:
+        if self.done or self.j < 4 or self.j % 2 or r <= r0 or c == c0:
             return False
         ok = self.free & ~self.visited
         a, b = (c0, c - 1) if c0 < c else (c + 1, c0)
-        if not ok[r, a:b + 1].all() or not ok[r0 + 1:r, c0].all():
+        return bool(ok[r, a:b + 1].all() and ok[r0 + 1:r, c0].all())
+
+    def _closable(self) -> bool:
+        r, c0 = self.r, self.c0
+        if not self.closes_here():
             return False
         if self.rooms == 0:
             return True
@@ -321,8 +327,8 @@ class PlanGrammar:
         if self.done:
             return
         if token == END:
-            self.done = True
             self.cut = not self._end_ok() or not self._closable()
+            self.done = True
             return
         if token >= TYPE_BASE:
             # the exterior's polygon is where rooms may be; a room's is where later rooms may not

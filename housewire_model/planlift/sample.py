@@ -13,18 +13,34 @@ import torch
 
 from ..sampling import choose
 from .grammar import PlanGrammar
+from .model import features_tensor
+from .occupancy import sequence_features, state_features
 from .tokens import END, TYPE_BASE
 
 __all__ = ["sample_plan_tokens"]
+
+
+def _features(model, grammars: list[PlanGrammar], device):
+    """The batch's state after its last token (:mod:`.occupancy`), for a model that reads it; else None."""
+    if not model.cfg.occupancy:
+        return None
+    runs, closes, occ = zip(*(state_features(g) for g in grammars))
+    return features_tensor(np.stack(runs), np.asarray(closes), np.stack(occ), device=device)
 
 
 def _draw(model, grammars: list[PlanGrammar], prefix: list[int], generator, temperature, top_k, top_p, cache,
           device, limit: int) -> None:
     """Drive ``grammars`` (each already fed ``prefix``) to their end, drawing from ``model``."""
     state = model.init_state(len(grammars), device)
-    for t in prefix:  # the kept tokens, through the model (the cache protocol: logits, then push)
-        model.next_logits(state, cache=cache)
-        model.push(state, torch.full((len(grammars),), t, dtype=torch.long, device=device), cache=cache)
+    if prefix:  # the kept tokens, through the model (the cache protocol: logits, then push)
+        c = model.cfg
+        feats = sequence_features(np.asarray(prefix), c.max_tokens, c.max_rooms, c.max_corners)
+        for i, t in enumerate(prefix):
+            model.next_logits(state, cache=cache)
+            f = (features_tensor(*(np.repeat(v[i][None], len(grammars), 0) for v in feats), device=device)
+                 if c.occupancy else None)
+            model.push(state, torch.full((len(grammars),), t, dtype=torch.long, device=device), cache=cache,
+                       features=f)
     for _ in range(len(prefix), limit):
         logits = model.next_logits(state, cache=cache).float()
         allowed = torch.from_numpy(np.stack([g.allowed() for g in grammars])).to(logits.device)
@@ -33,7 +49,7 @@ def _draw(model, grammars: list[PlanGrammar], prefix: list[int], generator, temp
             g.push(t)
         if all(g.done for g in grammars):
             break
-        model.push(state, tok, cache=cache)
+        model.push(state, tok, cache=cache, features=_features(model, grammars, device))
 
 
 @torch.inference_mode()

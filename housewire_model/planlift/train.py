@@ -26,7 +26,7 @@ from housewire_data.format.errors import HousewireError, UsageError
 from housewire_data.format.files import atomic_write_bytes
 
 from ..data import batch_indices
-from .config import STAGE, PlanLiftConfig
+from .config import STAGE, PlanLiftConfig, PlanModelConfig
 from .outlines import PlanOutlines, house_outlines, transform_plan
 from .tokens import END, plan_tokens
 
@@ -60,7 +60,10 @@ def load_plans(dataset: str | Path, split: str, cfg) -> tuple[list[PlanOutlines]
 
 @dataclass
 class PlanData:
-    """Deterministic batches of plans: ``batch(step)`` is (tokens (B, T), mask (B, T)), padded with END."""
+    """Deterministic batches of plans: ``batch(step)`` is (tokens (B, T), mask (B, T), features), padded
+    with END; ``features`` (with ``model``'s ``occupancy``; else None) the state after each token
+    (:func:`~.occupancy.sequence_features`, as :func:`~.model.features_tensor`: ``runs`` (B, T, 4),
+    ``closes`` (B, T), ``occupancy`` (B, T, N_OCC))."""
 
     plans: list[PlanOutlines]
     batch_size: int
@@ -68,6 +71,7 @@ class PlanData:
     augment: bool = False
     rank: int = 0
     world: int = 1
+    model: PlanModelConfig | None = None
 
     def __post_init__(self):
         self._perm: dict[int, np.ndarray] = {}
@@ -99,7 +103,13 @@ class PlanData:
         for b, s in enumerate(seqs):
             tok[b, : len(s)] = s
             mask[b, : len(s)] = True
-        return torch.from_numpy(tok).to(device), torch.from_numpy(mask).to(device)
+        tok, mask = torch.from_numpy(tok).to(device), torch.from_numpy(mask).to(device)
+        features = None
+        if self.model is not None and self.model.occupancy:
+            from .model import sequence_features_tensor
+
+            features = sequence_features_tensor(tok, self.model)
+        return tok, mask, features
 
 
 def train_planlift(dataset: str | Path, out: str | Path, cfg: PlanLiftConfig, resume: bool = False, device=None,
@@ -130,15 +140,15 @@ def train_planlift(dataset: str | Path, out: str | Path, cfg: PlanLiftConfig, re
     if not plans:
         raise UsageError(f"{dataset}: split {split!r} holds no plans to train on "
                          f"({skipped['not_a_plan']} houses not raised from a plan, {skipped['too_long']} too long)")
-    data = PlanData(plans, tcfg.batch_size, tcfg.seed, tcfg.augment, rank, world)
+    data = PlanData(plans, tcfg.batch_size, tcfg.seed, tcfg.augment, rank, world, cfg.plan)
     torch.manual_seed(tcfg.seed)  # the initial weights: a function of the seed
     model = PlanTransformer(cfg.plan).to(device)
     if state is not None:
         model.load_state_dict(state["model"])
 
     def step_fn(m, step):
-        tokens, mask = data.batch(step, device)
-        res = m(tokens, mask)
+        tokens, mask, features = data.batch(step, device)
+        res = m(tokens, mask, features)
         return res.loss, {"accuracy": res.accuracy}
 
     def payload():
