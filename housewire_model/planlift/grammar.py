@@ -24,6 +24,10 @@ tokens that keep it a plan the builder can raise:
 * a room encloses at least ``min_room_pixels`` pixels (the builder drops
   smaller rooms of a plan, so a plan written as an RPLAN image builds into
   the same house);
+* with ``footprint`` (a condition's bucket: ``small``, ``medium``,
+  ``large``), the exterior closes only where its area falls in that bucket
+  (:func:`~housewire_data.condition.vocabulary.footprint_bucket`, the
+  measure ``hwire bench --conditions`` checks);
 * the exterior is followed by at least one room, and the end token comes at
   ``max_tokens`` at the latest (forced: a plan then cut short is not raised).
 """
@@ -36,7 +40,8 @@ import numpy as np
 from scipy import ndimage
 
 from housewire_data.build.image import ring_pixels
-from housewire_data.condition.vocabulary import ROOM_CLASS_CODES
+from housewire_data.condition.footprint import outline_footprint
+from housewire_data.condition.vocabulary import FOOTPRINT_BUCKETS, ROOM_CLASS_CODES, footprint_bucket
 
 from .outlines import GRID
 from .tokens import END, N_TYPES, TYPE_BASE, VOCAB
@@ -205,10 +210,15 @@ class PlanGrammar:
     min_room_pixels : int
         A room closes only round this many pixels or more (the builder drops smaller rooms of a plan:
         :class:`~housewire_data.build.house.BuildParams`).
+    footprint : str, optional
+        The exterior's asked footprint bucket (None: any).
     """
 
     def __init__(self, asked: Mapping[str, int] | None = None, max_tokens: int = 256, max_rooms: int = 24,
-                 max_corners: int = 64, min_room_pixels: int = 16):
+                 max_corners: int = 64, min_room_pixels: int = 16, footprint: str | None = None):
+        if footprint is not None and footprint not in FOOTPRINT_BUCKETS:
+            raise ValueError(f"footprint {footprint!r}: expected one of {', '.join(FOOTPRINT_BUCKETS)}")
+        self.footprint = footprint
         self.asked = [(np.asarray(ROOM_CLASS_CODES[k]), int(v)) for k, v in (asked or {}).items()]
         self.max_tokens, self.max_rooms, self.max_corners = max_tokens, max_rooms, max_corners
         self.min_room = min_room_pixels
@@ -245,8 +255,9 @@ class PlanGrammar:
         r, c0 = self.r, self.c0
         if not self.closes_here():
             return False
-        if self.rooms == 0:
-            return True
+        if self.rooms == 0:  # the exterior: of the asked footprint
+            return self.footprint is None or footprint_bucket(
+                *outline_footprint(np.asarray(self.corners + [(c0, r)]))) == self.footprint
         # a room encloses at least min_room pixels, and no pixel of an earlier room (a ring round one)
         return _pixels(self.corners + [(c0, r)]) >= self.min_room and not (self._filled() & ~self.free).any()
 

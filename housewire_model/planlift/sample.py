@@ -57,7 +57,7 @@ def sample_plan_tokens(model, batch: int, generator: torch.Generator, temperatur
                        top_k: int | None = None, top_p: float | None = None,
                        asked: Sequence[Mapping[str, int] | None] | None = None, cache: bool = True,
                        device="cpu", max_tokens: int | None = None, redraws: int = 0,
-                       used: list | None = None) -> list[np.ndarray]:
+                       used: list | None = None, footprints: Sequence[str | None] | None = None) -> list[np.ndarray]:
     """Sample ``batch`` plan sequences.
 
     Parameters
@@ -67,6 +67,8 @@ def sample_plan_tokens(model, batch: int, generator: torch.Generator, temperatur
     temperature, top_k, top_p : sampling controls (0: the argmax; None: no filter)
     asked : list of mappings, optional
         Per sequence, the rooms asked per class (:class:`~.grammar.PlanGrammar`).
+    footprints : list of str or None, optional
+        Per sequence, the exterior's asked footprint bucket (:class:`~.grammar.PlanGrammar`).
     cache : bool
         Use the key/value cache; False recomputes the whole prefix every step.
     max_tokens : int, optional
@@ -90,8 +92,9 @@ def sample_plan_tokens(model, batch: int, generator: torch.Generator, temperatur
     model.eval()
     c = model.cfg
     asked = [None] * batch if asked is None else list(asked)
+    footprints = [None] * batch if footprints is None else list(footprints)
     limit = c.max_tokens if max_tokens is None else min(int(max_tokens), c.max_tokens)
-    grammars = [PlanGrammar(a, limit, c.max_rooms, c.max_corners) for a in asked]
+    grammars = [PlanGrammar(a, limit, c.max_rooms, c.max_corners, footprint=f) for a, f in zip(asked, footprints)]
     _draw(model, grammars, [], generator, temperature, top_k, top_p, cache, device, limit)
     counts = [0] * batch
     for b in range(batch):
@@ -100,7 +103,7 @@ def sample_plan_tokens(model, batch: int, generator: torch.Generator, temperatur
             t = grammars[b].tokens
             marks = [i for i, v in enumerate(t) if TYPE_BASE <= v < END]
             keep = t[: marks[-1] + 1] if marks else []
-            g = PlanGrammar(asked[b], limit, c.max_rooms, c.max_corners)
+            g = PlanGrammar(asked[b], limit, c.max_rooms, c.max_corners, footprint=footprints[b])
             for v in keep:
                 g.push(v)
             _draw(model, [g], keep, generator, temperature, top_k, top_p, cache, device, limit)

@@ -7,7 +7,7 @@ of ``seed`` and ``roof`` as plan ``i``: its wall height from
 ``default_rng([seed, i])``, a ``mixed`` roof from ``default_rng([seed, i, 1])``,
 as ``hwire build-dataset --seed SEED --roof ROOF`` raises plan ``i``. A
 condition's roof style is the builder's parameter for that house, its room
-program the sampler's mask (:mod:`.grammar`); its footprint is not steered.
+program and footprint the sampler's mask (:mod:`.grammar`).
 A sequence whose plan the builder cannot raise is listed in the manifest's
 ``invalid`` with the builder's reason, and not written.
 """
@@ -76,14 +76,15 @@ def _prepare(conditions, n: int, roof: str | None):
             raise UsageError(f"{len(conditions)} conditions for {n} samples: give one, or one per sample")
         dicts = [c if c is None or isinstance(c, dict) else c.to_dict() for c in conditions]
         dicts = dicts * n if len(dicts) == 1 else dicts
-    asked, roofs = [], []
+    asked, roofs, footprints = [], [], []
     for d in dicts:
         c = Condition.from_dict(d) if d is not None else Condition()
         if roof is not None and c.roof is not None and c.roof != roof:
             raise UsageError(f"--roof {roof} and a condition asking for a {c.roof} roof: give one of them")
         asked.append(dict(c.rooms) or None)
         roofs.append(c.roof or roof or "hip")
-    return dicts, asked, roofs
+        footprints.append(c.footprint)
+    return dicts, asked, roofs, footprints
 
 
 def sample_planlift(checkpoint: str | Path, n: int, out: str | Path, temperature: float = 1.0,
@@ -130,7 +131,7 @@ def sample_planlift(checkpoint: str | Path, n: int, out: str | Path, temperature
     ck = load_checkpoint(path, kind=STAGE)
     device = device or ("cuda" if torch.cuda.is_available() else "cpu")
     cfg, model = build_planlift(ck, device)
-    dicts, asked, roofs = _prepare(conditions, n, roof)
+    dicts, asked, roofs, footprints = _prepare(conditions, n, roof)
     out = Path(out)
     _prepare_out(out, overwrite)
     if plans is not None:
@@ -149,7 +150,7 @@ def sample_planlift(checkpoint: str | Path, n: int, out: str | Path, temperature
         first = len(rows)
         used: list[int] = []
         seqs = sample_plan_tokens(model, b, g, temperature, top_k, top_p, asked[first:first + b], cache, device,
-                                  max_tokens, redraws, used)
+                                  max_tokens, redraws, used, footprints[first:first + b])
         rows += [(k, i, s) for i, s in enumerate(seqs)]
         redrawn += used
         bar.update(b)

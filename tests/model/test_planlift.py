@@ -500,3 +500,37 @@ def test_random_walks_never_reach_a_dead_end():
             g.push(int(rng.choice(np.flatnonzero(ok))))
         whole += not g.cut
     assert whole >= 15 and whole + stuck == 25
+
+
+def test_footprint_is_obeyed_by_construction(tiny_dataset, planlift_run, tmp_path):
+    """The exterior closes only in the asked footprint bucket: a built plan replays whole with its own
+    bucket and its exterior cannot close with another; the samples of a footprint condition all have it."""
+    from housewire_data.condition import Condition, check_condition
+    from housewire_data.condition.check import measured_footprint
+    from housewire_data.condition.vocabulary import FOOTPRINT_BUCKETS
+    from housewire_model.planlift.grammar import PlanGrammar
+    from housewire_model.planlift.outlines import house_outlines
+    from housewire_model.planlift.samples import sample_planlift
+    from housewire_model.planlift.tokens import TYPE_BASE, plan_tokens
+
+    seen = set()
+    for house in list(read_dataset(tiny_dataset))[:6]:
+        seq = plan_tokens(house_outlines(house))
+        own = measured_footprint(house)
+        seen.add(own)
+        for bucket in FOOTPRINT_BUCKETS:
+            g = PlanGrammar(footprint=bucket)
+            for t in seq[:len(house_outlines(house).exterior)]:
+                g.push(int(t))
+            assert g.allowed()[TYPE_BASE:].any() == (bucket == own)
+    assert len(seen) >= 2
+    with pytest.raises(ValueError, match="footprint 'huge'"):
+        PlanGrammar(footprint="huge")
+    for bucket in ("small", "large"):
+        c = Condition(footprint=bucket)
+        r = sample_planlift(planlift_run, 4, tmp_path / bucket, temperature=1.0, seed=0, batch=4, progress=False,
+                            conditions=[c])
+        houses = list(read_dataset(tmp_path / bucket / "v1"))
+        # a model memorizing three plans is pushed off them; what it closes has the footprint
+        assert len(houses) == r.written >= 1
+        assert all(check_condition(h, c)["footprint"] for h in houses)
