@@ -85,3 +85,32 @@ def dataset(plans_dir, tmp_path_factory):
     out = tmp_path_factory.mktemp("bench") / "ds"
     build_dataset(plans_dir, out, BuildParams(), DatasetOptions(chunk_size=200), workers=1, progress=False)
     return out
+
+
+# ---------------------------------------------------------------- pytest-xdist: `make test` runs on two workers
+
+#: Groups of test files that share a session fixture too slow to make twice: each group runs on one worker.
+#: A file whose tests use one of these fixtures joins its group (the first that matches); every other file is a
+#: group of its own, so a module fixture is made once. (The memorizing autoencoder both groups read is made once
+#: for both: tests/model/conftest.py.)
+SHARED_FIXTURE_GROUPS = ("conditional_run", "trained_run")
+
+#: The groups handed out first, in this order, each to the next free worker: the two training groups on two
+#: workers, and the slowest files before the second one, so that its worker reaches it when the first has
+#: trained the autoencoder both read (about 90 s). A scheduling hint: a wrong order costs time, never a result.
+START_FIRST = ("trained_run", "tests/test_demo.py", "tests/benchmarks/test_learning_curve.py", "conditional_run")
+
+
+@pytest.hookimpl(tryfirst=True)  # before pytest-xdist reads the groups
+def pytest_collection_modifyitems(config, items):
+    group_of_file: dict[str, str] = {}
+    for item in items:
+        path = item.nodeid.split("::", 1)[0]
+        group_of_file.setdefault(path, path)
+        shared = next((f for f in SHARED_FIXTURE_GROUPS if f in item.fixturenames), None)
+        if shared is not None and group_of_file[path] not in SHARED_FIXTURE_GROUPS[:SHARED_FIXTURE_GROUPS.index(shared)]:
+            group_of_file[path] = shared
+    for item in items:
+        item.add_marker(pytest.mark.xdist_group(group_of_file[item.nodeid.split("::", 1)[0]]))
+    rank = {g: i for i, g in enumerate(START_FIRST)}
+    items.sort(key=lambda it: rank.get(group_of_file[it.nodeid.split("::", 1)[0]], len(rank)))  # stable

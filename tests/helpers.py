@@ -4,6 +4,10 @@ model's memorizing config. (Shared here, not imported from other test files.)"""
 from __future__ import annotations
 
 import csv
+import os
+import shutil
+from pathlib import Path
+from typing import Callable
 
 import numpy as np
 from scipy import ndimage
@@ -13,7 +17,7 @@ from housewire_data.plans.codes import EXTERIOR_WALL, EXTERNAL_AREA, INTERIOR_WA
 from housewire_data.plans.rplan import Plan
 
 __all__ = ["box_house", "ridge_house", "three_small_houses", "make_plan", "overfit_config", "log_rows",
-           "assert_steps_follow_the_teacher", "assert_samples_accounted_for"]
+           "assert_steps_follow_the_teacher", "assert_samples_accounted_for", "made_once"]
 
 
 def box_house(source=7, offset=0.0):
@@ -79,6 +83,25 @@ def overfit_config(ae_steps: int = 250, tf_steps: int = 200):
         "train_transformer.steps": tf_steps, "train_transformer.lr": 2e-3, "train_transformer.augment": False,
         "train_transformer.log_every": 10, "train_transformer.checkpoint_every": 10_000,
     })
+
+
+def made_once(tmp_path_factory, name: str, make: Callable[[Path], object]) -> Path:
+    """The folder ``name`` that ``make(folder)`` fills, made once per test run. Under pytest-xdist the workers
+    share it: the first to ask makes it in their common temporary folder while holding a file lock, the
+    others wait on the lock and then read what it made (pytest-xdist's "making session-scoped fixtures
+    execute only once"). Without xdist it is a folder of the session's own."""
+    from filelock import FileLock
+
+    root = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        root = root.parent  # the run's folder, above each worker's own
+    out, done = root / name, root / f"{name}.done"
+    with FileLock(f"{out}.lock"):
+        if not done.exists():
+            shutil.rmtree(out, ignore_errors=True)  # what a worker that failed left
+            make(out)
+            done.touch()
+    return out
 
 
 def log_rows(path):

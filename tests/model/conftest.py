@@ -18,10 +18,30 @@ TRAINED_RUN_STEPS = (250, 200)
 
 
 @pytest.fixture(scope="session")
-def trained_run(tiny_dataset, tmp_path_factory) -> Path:
-    """runs/overfit with both stages trained to memorize the 16 houses (``TRAINED_RUN_STEPS``)."""
-    from housewire_model.train import train
+def memorizing_autoencoder(tiny_dataset, tmp_path_factory) -> Path:
+    """The autoencoder stage of ``trained_run`` (its ``autoencoder/`` folder), trained once per run: under
+    pytest-xdist the first worker to ask trains it, the other waits for it (``tests.helpers.made_once``), so
+    ``trained_run``'s transformer and ``conditional_run`` (tests/model/test_conditional.py) can train at the
+    same time on the two workers."""
+    from housewire_model.train import train_autoencoder
+    from tests.helpers import made_once
+
+    def make(out):
+        train_autoencoder(tiny_dataset, out, overfit_config(*TRAINED_RUN_STEPS), device="cpu", progress=False)
+
+    return made_once(tmp_path_factory, "memorizing-autoencoder", make) / "autoencoder"
+
+
+@pytest.fixture(scope="session")
+def trained_run(tiny_dataset, memorizing_autoencoder, tmp_path_factory) -> Path:
+    """runs/overfit with both stages trained to memorize the 16 houses (``TRAINED_RUN_STEPS``): a copy of
+    ``memorizing_autoencoder``, then the transformer on it, as ``housewire_model.train.train`` runs them."""
+    import shutil
+
+    from housewire_model.train import train_transformer
 
     out = tmp_path_factory.mktemp("run") / "overfit"
-    train(tiny_dataset, out, overfit_config(*TRAINED_RUN_STEPS), device="cpu", progress=False)
+    shutil.copytree(memorizing_autoencoder, out / "autoencoder")
+    train_transformer(tiny_dataset, out, overfit_config(*TRAINED_RUN_STEPS), out / "autoencoder" / "last.pt",
+                      device="cpu", progress=False)
     return out

@@ -223,7 +223,7 @@ def distinct_programs(tiny_dataset, tmp_path_factory):
 
 
 @pytest.fixture(scope="session")
-def conditional_run(trained_run, distinct_programs, tmp_path_factory):
+def conditional_run(memorizing_autoencoder, distinct_programs, tmp_path_factory):
     """A conditional transformer on the session's memorizing autoencoder (tests/model/conftest.py)."""
     from housewire_model.train import train_transformer
     from tests.helpers import overfit_config
@@ -231,7 +231,7 @@ def conditional_run(trained_run, distinct_programs, tmp_path_factory):
     cfg = overfit_config(250, 250)
     cfg.transformer.conditional = cfg.transformer.room_tokens = cfg.transformer.remaining_counts = True  # --conditional
     out = tmp_path_factory.mktemp("condrun") / "run"
-    train_transformer(distinct_programs, out, cfg, trained_run / "autoencoder" / "last.pt", device="cpu",
+    train_transformer(distinct_programs, out, cfg, memorizing_autoencoder / "last.pt", device="cpu",
                       progress=False)
     return out
 
