@@ -46,7 +46,7 @@ from housewire_data.condition.vocabulary import FOOTPRINT_BUCKETS, ROOM_CLASS_CO
 from .outlines import GRID
 from .tokens import END, N_TYPES, TYPE_BASE, VOCAB
 
-__all__ = ["PlanGrammar", "fill_ring", "line_moves"]
+__all__ = ["PlanGrammar", "fill_ring", "line_moves", "tokens_to_close", "BUDGET_WATCH"]
 
 
 def fill_ring(corners: np.ndarray) -> np.ndarray:
@@ -188,6 +188,63 @@ def _turns_off(avail: np.ndarray, r: int, c: int, tc: int, tr: int) -> bool:
     return False
 
 
+#: Within this many tokens of an outline's corner limit the grammar keeps only corners from which the
+#: outline can still close in time (:func:`tokens_to_close`).
+BUDGET_WATCH = 24
+_ROW = np.array([[0, 0, 0], [1, 1, 1], [0, 0, 0]])
+_COL = _ROW.T
+
+
+def tokens_to_close(avail: np.ndarray, r0: int, c0: int, depth: int) -> tuple[np.ndarray, np.ndarray]:
+    """How many more tokens an outline needs, at least, to close, per pixel the pen could stand on.
+
+    The outline's first corner is ``(r0, c0)``; it closes (a type or end
+    token) after a row token at a pen ``(r, c)``, ``r > r0``, ``c != c0``,
+    whose row runs free to column ``c0`` and whose column ``c0`` runs free up
+    to ``r0 + 1``. Each token moves the pen along a row or a column, the two
+    in turn. The count ignores that the sides drawn on the way are no longer
+    free, so it is a lower bound.
+
+    Parameters
+    ----------
+    avail : (H, W) bool
+        Where the outline may still run (``[row, col]``).
+    r0, c0 : int
+        The outline's first corner.
+    depth : int
+        Count up to this many tokens; more is ``depth + 1``.
+
+    Returns
+    -------
+    across : (H, W) int64
+        With the pen at a pixel and a side along its row next (after a row token): 0 where it closes.
+    down : (H, W) int64
+        With a side along its column next (after a column token).
+    """
+    H, W = avail.shape
+    far = depth + 1
+    rows, _ = ndimage.label(avail, structure=_ROW)
+    cols, _ = ndimage.label(avail, structure=_COL)
+    across = np.full((H, W), far, np.int64)
+    down = np.full((H, W), far, np.int64)
+    up = avail[:, c0].copy()
+    up[:r0 + 1] = False
+    open_up = np.zeros(H, bool)  # column c0 free from r0 + 1 down to this row
+    open_up[r0 + 1:] = np.cumprod(up[r0 + 1:]).astype(bool)
+    closes = (rows == np.where(open_up, rows[:, c0], -1)[:, None]) & (rows > 0)
+    closes[:, c0] = False
+    across[closes] = 0
+    front = closes
+    for d in range(1, depth + 1):
+        lab, into = (cols, down) if d % 2 else (rows, across)
+        hit = np.unique(lab[front])
+        front = np.isin(lab, hit[hit > 0]) & (into == far)
+        if not front.any():
+            break
+        into[front] = d
+    return across, down
+
+
 def _blocks(free: np.ndarray, k: int) -> np.ndarray:
     """(H - 1, W - 1) bool: the pixels that are the top-left corner of a free ``k`` x ``k`` block (k >= 2)."""
     n0, n1 = free.shape[0] - k + 1, free.shape[1] - k + 1
@@ -277,6 +334,22 @@ class PlanGrammar:
         """Whether a room may still begin once the outline closes here (a free 4 x 4 block is left)."""
         return bool(_blocks(self._free_after(), 4).any())
 
+    def _in_time(self, out: np.ndarray, moves: np.ndarray, where, across: bool) -> None:
+        """Near the corner limit, drop the moves (``out[moves]``) after which the outline cannot close within
+        it (:func:`tokens_to_close`; ``where(moves)``: the new corners' ``(rows, cols)``; ``across``: a side
+        along the row comes next). Where that would leave no move, only if the outline may close here."""
+        left = self.max_corners - self.j - 1  # tokens after this move
+        if left > BUDGET_WATCH:
+            return
+        keep = moves[out[moves]]
+        if not len(keep):
+            return
+        avail = self.free & ~self.visited & self._canon
+        need = tokens_to_close(avail, self.r0, self.c0, left)[0 if across else 1][where(keep)]
+        late = keep[need > left]
+        if len(late) < len(keep) or self._closable():
+            out[late] = False
+
     def _type_ok(self) -> np.ndarray:
         ok = np.ones(N_TYPES, bool)
         for codes, n in self.asked:
@@ -311,6 +384,7 @@ class PlanGrammar:
             up = fv[r - 1, cols] & ((r - 1 > self.r0) | (cols > self.c0)) if r - 1 >= self.r0 else False
             out[cols] = (down | up) & line_moves(fv & self._canon, r, c, lo, hi, (self.r0 + 1, self.c0))
             out[c] = False
+            self._in_time(out, cols, lambda x: (np.full(len(x), r), x), across=False)
         elif room_for_more:  # a row: a side along column c
             fv = self.free & ~self.visited
             lo, hi = _run(fv[:, c], r)
@@ -321,6 +395,7 @@ class PlanGrammar:
             left = fv[rows, c - 1] & ((rows > self.r0) | (c - 1 > self.c0)) if c > 0 else False
             out[rows] = (right | left) & line_moves((fv & self._canon).T, c, r, lo, hi, (self.c0, self.r0 + 1), False)
             out[r] = False
+            self._in_time(out, rows, lambda y: (y, np.full(len(y), c)), across=True)
         if j >= 2 and self._closable():
             if self.rooms < self.max_rooms and n + 6 < self.max_tokens and self._next_room_fits():
                 out[TYPE_BASE:TYPE_BASE + N_TYPES] = self._type_ok()

@@ -534,3 +534,30 @@ def test_footprint_is_obeyed_by_construction(tiny_dataset, planlift_run, tmp_pat
         # a model memorizing three plans is pushed off them; what it closes has the footprint
         assert len(houses) == r.written >= 1
         assert all(check_condition(h, c)["footprint"] for h in houses)
+
+
+def test_tokens_to_close_by_hand_and_walks_close_within_their_corners():
+    """The tokens an outline still needs, on a hand-made grid; and random walks with a 16-corner limit
+    mostly close within it (without the budget rule most run out)."""
+    from housewire_model.planlift.grammar import PlanGrammar, tokens_to_close
+
+    avail = np.ones((8, 8), bool)
+    avail[0, 0] = False  # the first corner, drawn
+    across, down = tokens_to_close(avail, 0, 0, 6)
+    assert across[3, 5] == 0 and down[3, 5] == 1 and across[3, 0] == 2  # in column c0 itself: not a corner
+    avail[2, 0] = False  # column 0 blocked below row 1: only row 1 closes
+    across, down = tokens_to_close(avail, 0, 0, 6)
+    assert across[1, 5] == 0 and across[3, 5] == 2 and down[3, 5] == 1
+    avail[1:7, 5] = False  # column 5 blocked too: from (7, 5) up column 5 no longer reaches row 1
+    across, down = tokens_to_close(avail, 0, 0, 6)
+    assert down[7, 5] == 3 and across[7, 5] == 2
+    assert tokens_to_close(avail, 0, 0, 1)[0][7, 5] == 2  # beyond the depth: depth + 1
+
+    rng = np.random.default_rng(0)
+    whole = 0
+    for _ in range(12):
+        g = PlanGrammar(max_tokens=10**6, max_rooms=1, max_corners=16)
+        while not g.done:
+            g.push(int(rng.choice(np.flatnonzero(g.allowed()))))
+        whole += not g.cut
+    assert whole >= 10
