@@ -10,11 +10,12 @@ import pytest
 from tests.helpers import overfit_config
 
 
-#: Steps of the session's memorizing run. The transformer's batch accuracy is 0.997 at 100 steps, but the
-#: conditional transformer of tests/model/test_conditional.py, trained on other houses through this run's
-#: autoencoder after it, gives 14 of 16 programs (it needs 15) when this run's transformer trains 125 steps, and
-#: passes at 200 (both measured), so both stages keep the steps they had.
-TRAINED_RUN_STEPS = (250, 200)
+#: Steps of the session's memorizing run. The transformer's batch accuracy is 0.997 at 100 steps; at 125, 3 of 4
+#: samples copy a training house and the exterior's argmax completion is exact. The autoencoder keeps 250: the
+#: conditional transformer of tests/model/test_conditional.py, trained through it on other houses, needs them.
+#: (That test once seemed to need this transformer's 200 steps too; it never reads this transformer, and passes
+#: with it trained in another process, where nothing of this run but the autoencoder reaches it.)
+TRAINED_RUN_STEPS = (250, 125)
 
 
 @pytest.fixture(scope="session")

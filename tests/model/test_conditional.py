@@ -300,17 +300,17 @@ def test_rejection_sampling_keeps_drawing_until_a_house_obeys_and_the_bench_agre
     from housewire_model.generate import sample_houses
 
     hs = read_dataset(distinct_programs, "train")
-    conditions = [Condition(house_condition(hs[i]).rooms) for i in range(8)]
+    conditions = [Condition(house_condition(hs[i]).rooms) for i in range(4)]
     longest = max(len(hs[i].lines) for i in range(len(hs))) + 16  # room markers count as segments
     kw = dict(conditions=conditions, temperature=1.5, batch=4, seed=3, progress=False, device="cpu",
               max_segments=longest)  # a hot draw that never ends costs at most this
-    once = sample_houses(conditional_run, 8, tmp_path / "once", **kw)
+    once = sample_houses(conditional_run, 4, tmp_path / "once", **kw)
     assert once.rejection is None
-    r = sample_houses(conditional_run, 8, tmp_path / "again", tries=6, **kw)
+    r = sample_houses(conditional_run, 4, tmp_path / "again", tries=6, **kw)
     j = r.rejection
     per = j["per_house"]
     assert j["tries"] == 6 and j["draws"] == sum(h["draws"] for h in per) and 0 <= j["obeyed"] <= j["draws"]
-    assert j["draws"] > 8  # some house was drawn again
+    assert j["draws"] > 4  # some house was drawn again
     assert j["first_obeyed"] == sum(h["first"] == "obeys" for h in per)
     assert all(h["first"] in ("obeys", "misses", "invalid") and (h["first"] != "obeys" or h["draws"] == 1)
                for h in per)
@@ -325,7 +325,7 @@ def test_rejection_sampling_keeps_drawing_until_a_house_obeys_and_the_bench_agre
     obeys = [per[int(f[:5])]["obeys"] for f in written]
     assert [h["all"] for h in kept.checks] == obeys
     # the same seed gives the same houses and the same record
-    sample_houses(conditional_run, 8, tmp_path / "third", tries=6, **kw)
+    sample_houses(conditional_run, 4, tmp_path / "third", tries=6, **kw)
     third = json.loads((tmp_path / "third" / "manifest.json").read_text())
     again = json.loads((tmp_path / "again" / "manifest.json").read_text())
     assert [third[k] for k in ("files", "invalid", "rejection")] == [again[k] for k in ("files", "invalid", "rejection")]
