@@ -28,6 +28,12 @@ tokens that keep it a plan the builder can raise:
   ``large``), the exterior closes only where its area falls in that bucket
   (:func:`~housewire_data.condition.vocabulary.footprint_bucket`, the
   measure ``hwire bench --conditions`` checks);
+* the house stays under ``max_segments`` segments, as ``build-dataset``
+  keeps houses (:meth:`PlanGrammar.corner_limit`); near an outline's corner
+  limit only corners from which it can still close in time are kept
+  (:func:`tokens_to_close`);
+* the exterior stays ``margin`` pixels inside the grid (its eaves, and the
+  house, then fit in [-1, 1]);
 * the exterior is followed by at least one room, and the end token comes at
   ``max_tokens`` at the latest (forced: a plan then cut short is not raised).
 """
@@ -269,17 +275,29 @@ class PlanGrammar:
         :class:`~housewire_data.build.house.BuildParams`).
     footprint : str, optional
         The exterior's asked footprint bucket (None: any).
+    margin : int
+        The exterior keeps this many pixels from the grid's sides: the builder's eaves overhang it by 8
+        pixels, and a house wider than the grid less both overhangs does not fit in [-1, 1].
+    max_segments : int
+        The builder keeps houses of fewer segments (:class:`~housewire_data.build.house.BuildParams`): an
+        outline's corners are limited so that the house's segments stay below it (:meth:`corner_limit`).
     """
 
     def __init__(self, asked: Mapping[str, int] | None = None, max_tokens: int = 256, max_rooms: int = 24,
-                 max_corners: int = 64, min_room_pixels: int = 16, footprint: str | None = None):
+                 max_corners: int = 64, min_room_pixels: int = 16, footprint: str | None = None,
+                 max_segments: int = 400, margin: int = 8):
         if footprint is not None and footprint not in FOOTPRINT_BUCKETS:
             raise ValueError(f"footprint {footprint!r}: expected one of {', '.join(FOOTPRINT_BUCKETS)}")
         self.footprint = footprint
         self.asked = [(np.asarray(ROOM_CLASS_CODES[k]), int(v)) for k, v in (asked or {}).items()]
         self.max_tokens, self.max_rooms, self.max_corners = max_tokens, max_rooms, max_corners
+        self.max_segments = max_segments
+        self.ext_corners = 0  # corners of the exterior, once closed
+        self.room_corners = 0  # of the rooms closed
         self.min_room = min_room_pixels
         self.free = np.ones((GRID, GRID), bool)  # [row, col] where the current outline may run
+        self._bounds = np.zeros((GRID, GRID), bool)  # and within the grid's margin
+        self._bounds[margin:GRID - margin, margin:GRID - margin] = True
         self.tokens: list[int] = []
         self.counts = np.zeros(N_TYPES, np.int64)
         self.rooms = 0
@@ -294,7 +312,7 @@ class PlanGrammar:
         self.corners: list[tuple[int, int]] = []
         self._fill_key: tuple | None = None
         # where an outline may begin: a free 2 x 2 block for the exterior, 4 x 4 for a room (its 16 pixels)
-        self._block = _blocks(self.free, 2 if self.rooms == 0 else 4)
+        self._block = _blocks(self.free & self._bounds, 2 if self.rooms == 0 else 4)
 
     # ------------------------------------------------------------------ rules
 
@@ -304,7 +322,7 @@ class PlanGrammar:
         r, c, r0, c0 = self.r, self.c, self.r0, self.c0
         if self.done or self.j < 4 or self.j % 2 or r <= r0 or c == c0:
             return False
-        ok = self.free & ~self.visited
+        ok = self.free & self._bounds & ~self.visited
         a, b = (c0, c - 1) if c0 < c else (c + 1, c0)
         return bool(ok[r, a:b + 1].all() and ok[r0 + 1:r, c0].all())
 
@@ -334,17 +352,33 @@ class PlanGrammar:
         """Whether a room may still begin once the outline closes here (a free 4 x 4 block is left)."""
         return bool(_blocks(self._free_after(), 4).any())
 
+    def corner_limit(self) -> int:
+        """The most corners the outline being drawn may have: ``max_corners``, and few enough that the
+        house stays under ``max_segments`` segments. A prism of ``K`` corners is ``3 K`` segments; a roof
+        over an exterior of ``K`` corners is counted as ``4 K`` (the builder's hip, gable and mansard roofs
+        over synthetic plans are 1.75 to 3.2 K); a room of 4 corners (12 segments) must still fit after
+        the exterior."""
+        left = self.max_segments - 1 - (7 * self.ext_corners + 3 * self.room_corners)
+        by_segments = (left - 12) // 7 if self.rooms == 0 else left // 3
+        return min(self.max_corners, by_segments)
+
+    def _room_after(self) -> bool:
+        """Whether a room of 4 corners still fits the segments once the outline closes here."""
+        k = self.j
+        used = 7 * (k if self.rooms == 0 else self.ext_corners) + 3 * (self.room_corners + (k if self.rooms else 0))
+        return used + 12 <= self.max_segments - 1
+
     def _in_time(self, out: np.ndarray, moves: np.ndarray, where, across: bool) -> None:
         """Near the corner limit, drop the moves (``out[moves]``) after which the outline cannot close within
         it (:func:`tokens_to_close`; ``where(moves)``: the new corners' ``(rows, cols)``; ``across``: a side
         along the row comes next). Where that would leave no move, only if the outline may close here."""
-        left = self.max_corners - self.j - 1  # tokens after this move
+        left = self.corner_limit() - self.j - 1  # tokens after this move
         if left > BUDGET_WATCH:
             return
         keep = moves[out[moves]]
         if not len(keep):
             return
-        avail = self.free & ~self.visited & self._canon
+        avail = self.free & self._bounds & ~self.visited & self._canon
         need = tokens_to_close(avail, self.r0, self.c0, left)[0 if across else 1][where(keep)]
         late = keep[need > left]
         if len(late) < len(keep) or self._closable():
@@ -368,13 +402,13 @@ class PlanGrammar:
             out[END] = True
             return out
         j, r, c = self.j, self.r, self.c
-        room_for_more = n + 3 < self.max_tokens and j < self.max_corners
+        room_for_more = n + 3 < self.max_tokens and j < self.corner_limit()
         if j == 0:
             out[:GRID - 1] = self._block.any(1)
         elif j == 1:
             out[:GRID - 1] = self._block[self.r0]
         elif room_for_more and j % 2 == 0:  # a column: a side along row r
-            fv = self.free & ~self.visited
+            fv = self.free & self._bounds & ~self.visited
             lo, hi = _run(fv[r], c)
             if j == 2 or r == self.r0:
                 lo = max(lo, self.c0 + 1)
@@ -386,7 +420,7 @@ class PlanGrammar:
             out[c] = False
             self._in_time(out, cols, lambda x: (np.full(len(x), r), x), across=False)
         elif room_for_more:  # a row: a side along column c
-            fv = self.free & ~self.visited
+            fv = self.free & self._bounds & ~self.visited
             lo, hi = _run(fv[:, c], r)
             lo = max(lo, self.r0 if c > self.c0 else self.r0 + 1)
             rows = np.arange(lo, hi + 1)
@@ -397,7 +431,8 @@ class PlanGrammar:
             out[r] = False
             self._in_time(out, rows, lambda y: (y, np.full(len(y), c)), across=True)
         if j >= 2 and self._closable():
-            if self.rooms < self.max_rooms and n + 6 < self.max_tokens and self._next_room_fits():
+            if (self.rooms < self.max_rooms and n + 6 < self.max_tokens and self._room_after()
+                    and self._next_room_fits()):
                 out[TYPE_BASE:TYPE_BASE + N_TYPES] = self._type_ok()
             out[END] = self._end_ok()
         if not out.any():
@@ -419,6 +454,10 @@ class PlanGrammar:
         if token >= TYPE_BASE:
             # the exterior's polygon is where rooms may be; a room's is where later rooms may not
             self.free = self._free_after()
+            if self.rooms == 0:
+                self.ext_corners = self.j
+            else:
+                self.room_corners += self.j
             self.counts[token - TYPE_BASE] += 1
             self.rooms += 1
             self._start_outline()

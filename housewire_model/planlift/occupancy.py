@@ -17,6 +17,9 @@ it:
   exterior's polygon less the rooms drawn) in each ``GRID / OCC_CELLS``
   square block of the grid, row-major.
 
+The runs and the map read the grid, not the exterior's margin (a rule of
+the grammar's mask only, :class:`~.grammar.PlanGrammar`).
+
 Training reads these by replaying the grammar over a plan's own sequence
 (:func:`sequence_features`); sampling reads them from the grammar that masks
 the draw (:func:`state_features`): the same function of the same state, so

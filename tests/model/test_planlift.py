@@ -561,3 +561,29 @@ def test_tokens_to_close_by_hand_and_walks_close_within_their_corners():
             g.push(int(rng.choice(np.flatnonzero(g.allowed()))))
         whole += not g.cut
     assert whole >= 10
+
+
+def test_plans_stay_under_the_segment_limit():
+    """Random walks under a 160-segment limit close plans whose houses, raised with each roof style, have
+    fewer than 160 segments; the rooms end where no 4-corner room would fit."""
+    from housewire_model.planlift.grammar import PlanGrammar
+    from housewire_model.planlift.tokens import END, tokens_plan
+
+    rng = np.random.default_rng(5)
+    raised_n = 0
+    for _ in range(10):
+        g = PlanGrammar(max_tokens=10**6, max_rooms=24, max_corners=64, max_segments=160)
+        while not g.done:
+            ok = g.allowed()
+            if g.j == 0 and g.rooms > 0:
+                assert g.corner_limit() >= 4
+            g.push(int(rng.choice(np.flatnonzero(ok))))
+        if g.cut:
+            continue
+        ext, rooms = tokens_plan(np.asarray(g.tokens)).as_builder_input()
+        for roof in ("hip", "gable", "mansard"):
+            house = raise_outlines(ext, rooms, 0, BuildParams(roof=roof, max_segments=10**6))
+            assert len(house.lines) < 160, (roof, len(house.lines), g.tokens)
+            raised_n += 1
+        assert g.tokens[-1] == END
+    assert raised_n >= 18

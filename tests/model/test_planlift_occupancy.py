@@ -23,7 +23,8 @@ def test_features_of_a_rectangle_by_hand():
     # at (10, 60) after the first side: east 195 pixels, west the side just drawn, south 245, north above row 10
     assert run_bin(np.array([0, 31, 32, 35, 36, 195, 10**4])).tolist() == [0, 31, 32, 32, 33, 63, 63]
     assert runs[2].tolist() == [63, 0, 63, 0]
-    # at (60, 60): west over the whole grid's row (60 pixels; the exterior may run anywhere), north the side
+    # at (60, 60): west over the whole grid's row (60 pixels: the runs and the map read the grid, not the
+    # exterior's margin, a rule of the mask), north the side drawn
     assert runs[3].tolist() == [63, run_bin(60), 63, 0] and closes[:4].tolist() == [0, 0, 0, 1]
     assert runs[4].tolist() == none and closes[4] == 0
     # the occupancy: the grid while the exterior is drawn, then its 51 x 51 pixels (rows and columns 10-60)
