@@ -1,5 +1,6 @@
 """Model fixtures: the tiny model trained on the 16 houses of ``tiny_dataset``
-(tests/conftest.py) once per session (the autoencoder, then the transformer)."""
+(tests/conftest.py): its autoencoder once per run (shared by the xdist
+workers), then its transformer once per session."""
 
 from __future__ import annotations
 
