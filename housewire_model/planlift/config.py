@@ -35,7 +35,7 @@ class PlanModelConfig:
     max_tokens: int = 256  # a plan's sequence, end token included (synthetic plans: 27 to 70)
     max_corners: int = 64  # corners of one outline (its index embedding)
     max_rooms: int = 24  # rooms of one plan (the outline embedding)
-    occupancy: bool = False  # read the free space after each token (planlift/occupancy.py); the presets turn it on
+    occupancy: bool = False  # read the free space after each token (planlift/occupancy.py; an ablation, docs/model.md)
 
 
 @dataclass
@@ -61,7 +61,7 @@ class PlanLiftConfig:
 
 def _tiny() -> PlanLiftConfig:
     return PlanLiftConfig(
-        name="tiny", plan=PlanModelConfig(dim=128, depth=3, heads=4, dim_head=32, occupancy=True),
+        name="tiny", plan=PlanModelConfig(dim=128, depth=3, heads=4, dim_head=32),
         train_planlift=TrainConfig(lr=1e-3, warmup_steps=50, steps=2000, checkpoint_every=200, batch_size=16),
     )
 
@@ -70,18 +70,14 @@ def _small() -> PlanLiftConfig:
     """The shipped checkpoint's: about 1 M weights, 2,500 steps of 32 plans (0.22 s of one CPU core a step,
     9 minutes of CPU in all); ``augment``: the 8 symmetries of the grid, drawn per plan and epoch."""
     return PlanLiftConfig(
-        name="small", plan=PlanModelConfig(dim=128, depth=4, heads=4, dim_head=32, occupancy=True),
+        name="small", plan=PlanModelConfig(dim=128, depth=4, heads=4, dim_head=32),
         train_planlift=TrainConfig(lr=1e-3, warmup_steps=200, steps=2500, checkpoint_every=250, snapshot_every=500,
                                    batch_size=32),
     )
 
 
 #: Presets by name.
-def _paper() -> PlanLiftConfig:
-    return PlanLiftConfig(plan=PlanModelConfig(occupancy=True))
-
-
-PLANLIFT_PRESETS = {"paper": _paper, "small": _small, "tiny": _tiny}
+PLANLIFT_PRESETS = {"paper": PlanLiftConfig, "small": _small, "tiny": _tiny}
 
 
 def load_planlift_config(spec: str | Path = "tiny", overrides: Mapping[str, Any] | list[str] = ()) -> PlanLiftConfig:

@@ -5,7 +5,7 @@ Each token's input is the sum of learned embeddings of the token, its role
 it belongs to (the exterior, room 1, ...), the row and the column of the
 corner its outline is at after it (:func:`~.tokens.token_roles`: a row
 token alone does not say where the pen is), and its absolute position; a
-learned start vector comes first. With ``occupancy`` (the presets) it also
+learned start vector comes first. With ``occupancy`` (an ablation, off in the presets) it also
 reads the free space after the token (:mod:`.occupancy`): embeddings of the
 pen's four free runs and of whether the outline could close there, and a
 linear map of the coarse occupancy grid. The decoder is x-transformers' (as every

@@ -46,8 +46,8 @@ def _tiny_model(seed=0):
     from housewire_model.planlift.config import load_planlift_config
     from housewire_model.planlift.model import PlanTransformer
 
-    cfg = load_planlift_config("tiny", {"plan.dim": 32, "plan.depth": 2, "plan.heads": 2, "plan.dim_head": 16})
-    assert cfg.plan.occupancy
+    cfg = load_planlift_config("tiny", {"plan.dim": 32, "plan.depth": 2, "plan.heads": 2, "plan.dim_head": 16,
+                                        "plan.occupancy": True})
     torch.manual_seed(seed)
     return PlanTransformer(cfg.plan).eval()
 
