@@ -450,17 +450,13 @@ def test_line_moves_match_a_brute_force_search():
     assert checked > 300 and 0 < kept < checked * 4  # both answers occur
 
 
-def test_grammar_allows_every_built_plan_in_every_symmetry(tiny_dataset, real_plans_dir):
-    """Every token of every built plan's sequence (synthetic and real, the grid's 8 symmetries) is allowed
-    where it comes: the dead-end look-ahead refuses no plan the data holds."""
-    from housewire_data.build.house import build_house
-    from housewire_data.plans.rplan import read_plan
+def _assert_the_grammar_allows(houses) -> int:
+    """Every token of each house's plan sequence, in the grid's 8 symmetries, is allowed where it comes;
+    returns the sequences checked."""
     from housewire_model.planlift.grammar import PlanGrammar
     from housewire_model.planlift.outlines import house_outlines, transform_plan
     from housewire_model.planlift.tokens import plan_tokens
 
-    houses = list(read_dataset(tiny_dataset))[:8]
-    houses += [build_house(read_plan(p))[0] for p in sorted(real_plans_dir.glob("*.png"))]
     n = 0
     for house in houses:
         plan = house_outlines(house)
@@ -475,7 +471,21 @@ def test_grammar_allows_every_built_plan_in_every_symmetry(tiny_dataset, real_pl
                 g.push(int(t))
             assert g.done and not g.cut
             n += 1
-    assert n >= 8 * len(houses) - 8
+    return n
+
+
+def test_grammar_allows_every_built_plan_in_every_symmetry(tiny_dataset):
+    """The look-ahead (dead ends, corner and segment limits, the margin) refuses no plan the data holds."""
+    houses = list(read_dataset(tiny_dataset))[:8]
+    assert _assert_the_grammar_allows(houses) >= 8 * len(houses) - 8
+
+
+def test_grammar_allows_every_real_plan_in_every_symmetry(real_plans_dir):
+    from housewire_data.build.house import build_house
+    from housewire_data.plans.rplan import read_plan
+
+    houses = [build_house(read_plan(p))[0] for p in sorted(real_plans_dir.glob("*.png"))]
+    assert _assert_the_grammar_allows(houses) >= 8 * len(houses) - 8
 
 
 def test_random_walks_never_reach_a_dead_end():
