@@ -34,7 +34,7 @@ from .grammar import PlanGrammar
 from .outlines import GRID
 from .tokens import END
 
-__all__ = ["RUN_BINS", "OCC_CELLS", "N_OCC", "run_bin", "state_features", "sequence_features", "no_features"]
+__all__ = ["RUN_BINS", "OCC_CELLS", "N_OCC", "run_bin", "state_features", "sequence_features"]
 
 #: The bins of a run (:func:`run_bin`); the bin ``RUN_BINS`` marks "no pen".
 RUN_BINS = 64
@@ -65,11 +65,6 @@ def _occupancy(g: PlanGrammar) -> np.ndarray:
         occ = g.free.reshape(OCC_CELLS, k, OCC_CELLS, k).mean((1, 3)).astype(np.float32).reshape(-1)
         g._occupancy_cache = cached = (key, occ)
     return cached[1]
-
-
-def no_features() -> tuple[np.ndarray, int, np.ndarray]:
-    """The features of "nothing yet": no pen, not closing, an empty map."""
-    return np.full(4, RUN_BINS, np.int64), 0, np.zeros(N_OCC, np.float32)
 
 
 def state_features(g: PlanGrammar) -> tuple[np.ndarray, int, np.ndarray]:

@@ -32,15 +32,15 @@ def _draw(model, grammars: list[PlanGrammar], prefix: list[int], generator, temp
           device, limit: int) -> None:
     """Drive ``grammars`` (each already fed ``prefix``) to their end, drawing from ``model``."""
     state = model.init_state(len(grammars), device)
-    if prefix:  # the kept tokens, through the model (the cache protocol: logits, then push)
-        c = model.cfg
-        feats = sequence_features(np.asarray(prefix), c.max_tokens, c.max_rooms, c.max_corners)
-        for i, t in enumerate(prefix):
-            model.next_logits(state, cache=cache)
-            f = (features_tensor(*(np.repeat(v[i][None], len(grammars), 0) for v in feats), device=device)
-                 if c.occupancy else None)
-            model.push(state, torch.full((len(grammars),), t, dtype=torch.long, device=device), cache=cache,
-                       features=f)
+    c = model.cfg
+    # the kept tokens' features, for a model that reads them (replayed as training replays a plan)
+    feats = sequence_features(np.asarray(prefix), c.max_tokens, c.max_rooms, c.max_corners) if c.occupancy else None
+    for i, t in enumerate(prefix):  # the kept tokens, through the model (the cache protocol: logits, then push)
+        model.next_logits(state, cache=cache)
+        f = None if feats is None else features_tensor(*(np.repeat(v[i][None], len(grammars), 0) for v in feats),
+                                                       device=device)
+        model.push(state, torch.full((len(grammars),), t, dtype=torch.long, device=device), cache=cache,
+                   features=f)
     for _ in range(len(prefix), limit):
         logits = model.next_logits(state, cache=cache).float()
         allowed = torch.from_numpy(np.stack([g.allowed() for g in grammars])).to(logits.device)
