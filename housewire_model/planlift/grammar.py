@@ -358,27 +358,31 @@ class PlanGrammar:
         over an exterior of ``K`` corners is counted as ``4 K`` (the builder's hip, gable and mansard roofs
         over synthetic plans are 1.75 to 3.2 K); a room of 4 corners (12 segments) must still fit after
         the exterior."""
-        left = self.max_segments - 1 - (7 * self.ext_corners + 3 * self.room_corners)
+        left = self.max_segments - 1 - self._segments(0)
         by_segments = (left - 12) // 7 if self.rooms == 0 else left // 3
         return min(self.max_corners, by_segments)
 
+    def _segments(self, k: int) -> int:
+        """The house's segments as :meth:`corner_limit` counts them once the outline drawn closes with ``k``
+        corners."""
+        ext = k if self.rooms == 0 else self.ext_corners
+        return 7 * ext + 3 * (self.room_corners + (k if self.rooms else 0))
+
     def _room_after(self) -> bool:
         """Whether a room of 4 corners still fits the segments once the outline closes here."""
-        k = self.j
-        used = 7 * (k if self.rooms == 0 else self.ext_corners) + 3 * (self.room_corners + (k if self.rooms else 0))
-        return used + 12 <= self.max_segments - 1
+        return self._segments(self.j) + 12 <= self.max_segments - 1
 
-    def _in_time(self, out: np.ndarray, moves: np.ndarray, where, across: bool) -> None:
+    def _in_time(self, out: np.ndarray, moves: np.ndarray, where, across: bool, avail: np.ndarray) -> None:
         """Near the corner limit, drop the moves (``out[moves]``) after which the outline cannot close within
-        it (:func:`tokens_to_close`; ``where(moves)``: the new corners' ``(rows, cols)``; ``across``: a side
-        along the row comes next). Where that would leave no move, only if the outline may close here."""
+        it (:func:`tokens_to_close` over ``avail``, where the walk may run; ``where(moves)``: the new corners'
+        ``(rows, cols)``; ``across``: a side along the row comes next). Where that would leave no move, only
+        if the outline may close here."""
         left = self.corner_limit() - self.j - 1  # tokens after this move
         if left > BUDGET_WATCH:
             return
         keep = moves[out[moves]]
         if not len(keep):
             return
-        avail = self.free & self._bounds & ~self.visited & self._canon
         need = tokens_to_close(avail, self.r0, self.c0, left)[0 if across else 1][where(keep)]
         late = keep[need > left]
         if len(late) < len(keep) or self._closable():
@@ -416,9 +420,10 @@ class PlanGrammar:
             # one step ahead: from the new corner a vertical side must be possible
             down = fv[r + 1, cols] if r + 1 < GRID else np.zeros(len(cols), bool)
             up = fv[r - 1, cols] & ((r - 1 > self.r0) | (cols > self.c0)) if r - 1 >= self.r0 else False
-            out[cols] = (down | up) & line_moves(fv & self._canon, r, c, lo, hi, (self.r0 + 1, self.c0))
+            walk = fv & self._canon
+            out[cols] = (down | up) & line_moves(walk, r, c, lo, hi, (self.r0 + 1, self.c0))
             out[c] = False
-            self._in_time(out, cols, lambda x: (np.full(len(x), r), x), across=False)
+            self._in_time(out, cols, lambda x: (np.full(len(x), r), x), False, walk)
         elif room_for_more:  # a row: a side along column c
             fv = self.free & self._bounds & ~self.visited
             lo, hi = _run(fv[:, c], r)
@@ -427,9 +432,10 @@ class PlanGrammar:
             # one step ahead: from the new corner a horizontal side (or the closing one) must be possible
             right = fv[rows, c + 1] if c + 1 < GRID else np.zeros(len(rows), bool)
             left = fv[rows, c - 1] & ((rows > self.r0) | (c - 1 > self.c0)) if c > 0 else False
-            out[rows] = (right | left) & line_moves((fv & self._canon).T, c, r, lo, hi, (self.c0, self.r0 + 1), False)
+            walk = fv & self._canon
+            out[rows] = (right | left) & line_moves(walk.T, c, r, lo, hi, (self.c0, self.r0 + 1), False)
             out[r] = False
-            self._in_time(out, rows, lambda y: (y, np.full(len(y), c)), across=True)
+            self._in_time(out, rows, lambda y: (y, np.full(len(y), c)), True, walk)
         if j >= 2 and self._closable():
             if (self.rooms < self.max_rooms and n + 6 < self.max_tokens and self._room_after()
                     and self._next_room_fits()):
