@@ -16,7 +16,10 @@ tokens that keep it a plan the builder can raise:
   and an outline is followed by a room only where such a block is left;
 * a room lies inside the exterior (its sides run over pixels of the
   exterior's polygon, boundary included) and outside every earlier room (it
-  closes only where its ring holds no pixel of one);
+  closes only where its ring holds no pixel of one), and no walk is led
+  where every way to close would ring an earlier room: a corner is kept
+  only where a way back crosses each earlier room's ray an even number of
+  times (:func:`~.enclosure.parity_moves`);
 * with ``asked`` (a condition's room program, ``{class: count}`` over
   :data:`~housewire_data.condition.ROOM_CLASSES`): a room type is masked once
   any asked class it counts for has its rooms, and the end token until every
@@ -49,6 +52,7 @@ from housewire_data.build.image import ring_pixels
 from housewire_data.condition.footprint import outline_footprint
 from housewire_data.condition.vocabulary import FOOTPRINT_BUCKETS, ROOM_CLASS_CODES, footprint_bucket
 
+from .enclosure import crossings, island_rays, parity_moves
 from .outlines import GRID
 from .tokens import END, N_TYPES, TYPE_BASE, VOCAB
 
@@ -422,6 +426,8 @@ class PlanGrammar:
             up = fv[r - 1, cols] & ((r - 1 > self.r0) | (cols > self.c0)) if r - 1 >= self.r0 else False
             walk = fv & self._canon
             out[cols] = (down | up) & line_moves(walk, r, c, lo, hi, (self.r0 + 1, self.c0))
+            if len(self._rays) and out[cols].any():
+                out[cols] &= parity_moves(walk, self._rays, self._bits, r, c, lo, hi, True, (self.r0 + 1, self.c0))
             out[c] = False
             self._in_time(out, cols, lambda x: (np.full(len(x), r), x), False, walk)
         elif room_for_more:  # a row: a side along column c
@@ -434,6 +440,8 @@ class PlanGrammar:
             left = fv[rows, c - 1] & ((rows > self.r0) | (c - 1 > self.c0)) if c > 0 else False
             walk = fv & self._canon
             out[rows] = (right | left) & line_moves(walk.T, c, r, lo, hi, (self.c0, self.r0 + 1), False)
+            if len(self._rays) and out[rows].any():
+                out[rows] &= parity_moves(walk, self._rays, self._bits, r, c, lo, hi, False, (self.r0 + 1, self.c0))
             out[r] = False
             self._in_time(out, rows, lambda y: (y, np.full(len(y), c)), True, walk)
         if j >= 2 and self._closable():
@@ -478,11 +486,16 @@ class PlanGrammar:
             self._canon = np.zeros((GRID, GRID), bool)
             self._canon[self.r0 + 1:] = True
             self._canon[self.r0, self.c0 + 1:] = True
+            # the earlier rooms a ring could close round, and the parity of the outline against their rays
+            self._rays = island_rays(self.free & self._bounds & self._canon) if self.rooms else np.zeros((0, 2), int)
+            self._bits = 0
             self.visited[self.r, self.c] = True
             self.corners.append((self.c, self.r))
         elif j % 2 == 0:
             a, b = sorted((self.c, token))
             self.visited[self.r, a:b + 1] = True
+            if len(self._rays):
+                self._bits ^= crossings(self._rays, [(self.c, self.r), (token, self.r)])
             self.c = token
             self.corners.append((self.c, self.r))
         else:

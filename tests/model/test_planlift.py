@@ -490,8 +490,8 @@ def test_grammar_allows_every_real_plan_in_every_symmetry(real_plans_dir):
 
 def test_random_walks_never_reach_a_dead_end():
     """Walks drawing uniformly among the allowed tokens, with no length limits, are never left with no way
-    on, except where the only way to close a room would enclose fewer than its 16 pixels or an earlier room
-    (the two rules the look-ahead does not see)."""
+    on, except where the only way to close a room would enclose fewer than its 16 pixels (the one rule the
+    look-ahead does not see; a ring round an earlier room it sees: housewire_model.planlift.enclosure)."""
     from housewire_model.planlift.grammar import PlanGrammar, _pixels, fill_ring
     from housewire_model.planlift.tokens import END
 
@@ -505,7 +505,7 @@ def test_random_walks_never_reach_a_dead_end():
                 # stuck: only ever while a room is open, at a corner whose closing ring is too small
                 assert g.rooms > 0 and g.j >= 4 and g.j % 2 == 0, (g.j, g.tokens)
                 ring = g.corners + [(g.c0, g.r)]
-                assert _pixels(ring) < 16 or (fill_ring(np.asarray(ring)) & ~g.free).any(), g.tokens
+                assert _pixels(ring) < 16 and not (fill_ring(np.asarray(ring)) & ~g.free).any(), g.tokens
                 stuck += 1
             g.push(int(rng.choice(np.flatnonzero(ok))))
         whole += not g.cut
