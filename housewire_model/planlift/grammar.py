@@ -23,7 +23,9 @@ tokens that keep it a plan the builder can raise:
 * with ``asked`` (a condition's room program, ``{class: count}`` over
   :data:`~housewire_data.condition.ROOM_CLASSES`): a room type is masked once
   any asked class it counts for has its rooms, and the end token until every
-  asked class has them (so the program is obeyed by construction);
+  asked class has them (so the program is obeyed by construction); while
+  asked rooms are missing, a room of another type only where they still fit
+  after it;
 * a room encloses at least ``min_room_pixels`` pixels (the builder drops
   smaller rooms of a plan, so a plan written as an RPLAN image builds into
   the same house);
@@ -393,11 +395,27 @@ class PlanGrammar:
             out[late] = False
 
     def _type_ok(self) -> np.ndarray:
+        """(N_TYPES,) bool: the room types the next room may have. None beyond an asked class's count; and
+        while asked rooms are missing, a type that counts for none of them only where the missing rooms still
+        fit after it (rooms, tokens and segments, each room at its least: 4 corners)."""
         ok = np.ones(N_TYPES, bool)
+        helps = np.zeros(N_TYPES, bool)
+        missing = 0
         for codes, n in self.asked:
-            if self.counts[codes].sum() >= n:
+            have = int(self.counts[codes].sum())
+            if have >= n:
                 ok[codes] = False
+            else:
+                helps[codes] = True
+                missing += n - have
+        if missing and not self._rooms_fit(missing):
+            ok &= helps
         return ok
+
+    def _rooms_fit(self, more: int) -> bool:
+        """Whether, once the outline closes here, a room and ``more`` rooms after it still fit the limits."""
+        return (self.rooms + 1 + more <= self.max_rooms and len(self.tokens) + 6 + 5 * more < self.max_tokens
+                and self._segments(self.j) + 12 * (1 + more) <= self.max_segments - 1)
 
     def _end_ok(self) -> bool:
         return self.rooms > 0 and all(self.counts[codes].sum() >= n for codes, n in self.asked)

@@ -190,6 +190,48 @@ def test_room_program_is_obeyed_by_construction(tiny_dataset):
     assert ended >= 5 and ended + unended == 20
 
 
+def test_missing_asked_rooms_keep_their_places(tiny_dataset):
+    """With a room program and a room limit, once the places left are only enough for the asked rooms still
+    missing, only types that count for them are allowed (so a plan never runs out of places before its
+    program); elsewhere every type within the counts; and every plan so replayed ends with its program."""
+    from housewire_data.condition import ROOM_CLASS_CODES
+    from housewire_model.planlift.grammar import PlanGrammar
+    from housewire_model.planlift.outlines import house_outlines
+    from housewire_model.planlift.tokens import END, N_TYPES, TYPE_BASE, plan_tokens
+
+    asked = {"bathroom": 2, "kitchen": 1}
+    rng = np.random.default_rng(2)
+    forced = ended = 0
+    for house in read_dataset(tiny_dataset):
+        seq = list(plan_tokens(house_outlines(house)))
+        places = sum(t >= TYPE_BASE for t in seq) - 1  # rooms of this plan: the limit
+        if places < 3:
+            continue
+        g = PlanGrammar(asked, max_rooms=places)
+        counts = dict.fromkeys(asked, 0)
+        for t in seq:
+            ok = g.allowed()
+            if TYPE_BASE <= t < END:
+                missing = sum(n - counts[k] for k, n in asked.items())
+                within = np.array([all(counts[k] < n for k, n in asked.items() if c in ROOM_CLASS_CODES[k])
+                                   for c in range(N_TYPES)])
+                helps = np.array([any(c in ROOM_CLASS_CODES[k] and counts[k] < n for k, n in asked.items())
+                                  for c in range(N_TYPES)])
+                assert g._next_room_fits()  # the plan's own next room
+                tight = g.rooms + 1 + missing > places
+                want = within & helps if tight and missing else within
+                assert (ok[TYPE_BASE:TYPE_BASE + N_TYPES] == want).all(), (g.rooms, places, counts)
+                forced += bool(tight and missing and (want != within).any())
+                t = TYPE_BASE + int(rng.choice(np.flatnonzero(want)))
+                for k in asked:
+                    counts[k] += (t - TYPE_BASE) in ROOM_CLASS_CODES[k]
+            assert ok[t], t
+            g.push(t)
+        assert g.done and not g.cut and counts == asked  # the program complete in the plan's own places
+        ended += 1
+    assert forced >= 5 and ended >= 10
+
+
 @pytest.fixture(scope="session")
 def three_plans(tiny_dataset, tmp_path_factory):
     """A dataset whose train split is three of tiny_dataset's houses (the fewest tokens)."""
