@@ -31,7 +31,7 @@ from __future__ import annotations
 import numpy as np
 from scipy import ndimage
 
-__all__ = ["island_rays", "crossings", "parity_moves"]
+__all__ = ["island_rays", "crossings", "ray_prefix", "parity_moves"]
 
 _EIGHT = np.ones((3, 3), bool)
 
@@ -63,6 +63,15 @@ def island_rays(walkable: np.ndarray) -> np.ndarray:
         col = sl[1].start + int(np.argmax(lab[top, sl[1]] == k))
         rays.append((top, col))
     return np.array(sorted(rays), np.int64).reshape(-1, 2)
+
+
+def ray_prefix(rays: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+    """(H, W) int64: per pixel ``(y, x)``, the rays a walk along row ``y`` from column 0 to ``x`` crosses
+    (bits); a side from ``a`` to ``b`` crosses ``prefix[y, a] ^ prefix[y, b]``."""
+    out = np.zeros(shape, np.int64)
+    for j, (ry, rx) in enumerate(rays):
+        out[:ry, rx + 1:] ^= 1 << j
+    return out
 
 
 def _row_prefix(rays: np.ndarray, y: int, width: int) -> np.ndarray:

@@ -35,8 +35,8 @@ tokens that keep it a plan the builder can raise:
   measure ``hwire bench --conditions`` checks);
 * the house stays under ``max_segments`` segments, as ``build-dataset``
   keeps houses (:meth:`PlanGrammar.corner_limit`); near an outline's corner
-  limit only corners from which it can still close in time are kept
-  (:func:`tokens_to_close`);
+  limit only corners from which it can still close in time, round no
+  earlier room, are kept (:func:`tokens_to_close`, per parity);
 * the exterior stays ``margin`` pixels inside the grid (its eaves, and the
   house, then fit in [-1, 1]);
 * the exterior is followed by at least one room, and the end token comes at
@@ -54,7 +54,7 @@ from housewire_data.build.image import ring_pixels
 from housewire_data.condition.footprint import outline_footprint
 from housewire_data.condition.vocabulary import FOOTPRINT_BUCKETS, ROOM_CLASS_CODES, footprint_bucket
 
-from .enclosure import crossings, island_rays, parity_moves
+from .enclosure import crossings, island_rays, parity_moves, ray_prefix
 from .outlines import GRID
 from .tokens import END, N_TYPES, TYPE_BASE, VOCAB
 
@@ -203,11 +203,15 @@ def _turns_off(avail: np.ndarray, r: int, c: int, tc: int, tr: int) -> bool:
 #: Within this many tokens of an outline's corner limit the grammar keeps only corners from which the
 #: outline can still close in time (:func:`tokens_to_close`).
 BUDGET_WATCH = 24
+#: The corner budget counts per parity against at most this many islands' rays (2 ** this many copies of the
+#: grid); beyond, it counts closings round islands too (a weaker lower bound).
+MAX_PARITY_RAYS = 5
 _ROW = np.array([[0, 0, 0], [1, 1, 1], [0, 0, 0]])
 _COL = _ROW.T
 
 
-def tokens_to_close(avail: np.ndarray, r0: int, c0: int, depth: int) -> tuple[np.ndarray, np.ndarray]:
+def tokens_to_close(avail: np.ndarray, r0: int, c0: int, depth: int,
+                    rays: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """How many more tokens an outline needs, at least, to close, per pixel the pen could stand on.
 
     The outline's first corner is ``(r0, c0)``; it closes (a type or end
@@ -215,7 +219,9 @@ def tokens_to_close(avail: np.ndarray, r0: int, c0: int, depth: int) -> tuple[np
     whose row runs free to column ``c0`` and whose column ``c0`` runs free up
     to ``r0 + 1``. Each token moves the pen along a row or a column, the two
     in turn. The count ignores that the sides drawn on the way are no longer
-    free, so it is a lower bound.
+    free, so it is a lower bound. With ``rays`` (:func:`~.enclosure.island_rays`)
+    it counts per parity the pen holds (:func:`~.enclosure.crossings`) the
+    tokens to a closing that rings no island (the ring's parity even).
 
     Parameters
     ----------
@@ -226,35 +232,48 @@ def tokens_to_close(avail: np.ndarray, r0: int, c0: int, depth: int) -> tuple[np
     depth : int
         Count up to this many tokens; more is ``depth + 1``.
 
+    rays : (K, 2) int64, optional
+        The islands' rays, ``(row, col)`` in ``avail``'s frame.
+
     Returns
     -------
-    across : (H, W) int64
-        With the pen at a pixel and a side along its row next (after a row token): 0 where it closes.
-    down : (H, W) int64
+    across : (H, W) int64, or (2 ** K, H, W) with ``rays``
+        With the pen at a pixel (holding the parity of the first index) and a side along its row next (after
+        a row token): 0 where it closes.
+    down : (H, W) int64, or (2 ** K, H, W) with ``rays``
         With a side along its column next (after a column token).
     """
     H, W = avail.shape
     far = depth + 1
+    n_bits = 0 if rays is None else len(rays)
+    B = 1 << n_bits
+    prefix = ray_prefix(rays, (H, W)) if n_bits else np.zeros((H, W), np.int64)
+    bits = np.arange(B)[:, None, None]
     rows, _ = ndimage.label(avail, structure=_ROW)
     cols, _ = ndimage.label(avail, structure=_COL)
-    across = np.full((H, W), far, np.int64)
-    down = np.full((H, W), far, np.int64)
+    # a walker's state: (parity, pixel); along a row run its parity XOR the row's prefix stays, along a
+    # column run its parity: the keys of the runs it may be anywhere on (label 0: no run)
+    row_key = rows[None] * B + (bits ^ prefix[None])
+    col_key = cols[None] * B + bits
+    across = np.full((B, H, W), far, np.int64)
+    down = np.full((B, H, W), far, np.int64)
     up = avail[:, c0].copy()
     up[:r0 + 1] = False
     open_up = np.zeros(H, bool)  # column c0 free from r0 + 1 down to this row
     open_up[r0 + 1:] = np.cumprod(up[r0 + 1:]).astype(bool)
     closes = (rows == np.where(open_up, rows[:, c0], -1)[:, None]) & (rows > 0)
     closes[:, c0] = False
-    across[closes] = 0
-    front = closes
+    # it closes holding the parity that the closing side along its row to column c0 takes back to none
+    front = closes[None] & (bits == (prefix ^ prefix[:, c0][:, None])[None])
+    across[front] = 0
     for d in range(1, depth + 1):
-        lab, into = (cols, down) if d % 2 else (rows, across)
-        hit = np.unique(lab[front])
-        front = np.isin(lab, hit[hit > 0]) & (into == far)
+        key, into = (col_key, down) if d % 2 else (row_key, across)
+        hit = np.unique(key[front])
+        front = np.isin(key, hit[hit >= B]) & (into == far)
         if not front.any():
             break
         into[front] = d
-    return across, down
+    return (across[0], down[0]) if rays is None else (across, down)
 
 
 def _blocks(free: np.ndarray, k: int) -> np.ndarray:
@@ -389,7 +408,17 @@ class PlanGrammar:
         keep = moves[out[moves]]
         if not len(keep):
             return
-        need = tokens_to_close(avail, self.r0, self.c0, left)[0 if across else 1][where(keep)]
+        y, x = where(keep)
+        (top, left_col), (bottom, right_col) = self._box
+        box = avail[top:bottom, left_col:right_col]  # the outline's walkable box: the same counts, cheaper
+        r0, c0 = self.r0 - top, self.c0 - left_col
+        if 0 < len(self._rays) <= MAX_PARITY_RAYS:
+            rays = self._rays - (top, left_col)
+            # the parity after the move: a side along the row (a column token, a column next) crosses rays
+            after = self._bits ^ (self._prefix[y, self.c] ^ self._prefix[y, x] if not across else 0)
+            need = tokens_to_close(box, r0, c0, left, rays)[0 if across else 1][after, y - top, x - left_col]
+        else:
+            need = tokens_to_close(box, r0, c0, left)[0 if across else 1][y - top, x - left_col]
         late = keep[need > left]
         if len(late) < len(keep) or self._closable():
             out[late] = False
@@ -505,8 +534,13 @@ class PlanGrammar:
             self._canon[self.r0 + 1:] = True
             self._canon[self.r0, self.c0 + 1:] = True
             # the earlier rooms a ring could close round, and the parity of the outline against their rays
-            self._rays = island_rays(self.free & self._bounds & self._canon) if self.rooms else np.zeros((0, 2), int)
+            walkable = self.free & self._bounds & self._canon
+            self._rays = island_rays(walkable) if self.rooms else np.zeros((0, 2), np.int64)
+            self._prefix = ray_prefix(self._rays, walkable.shape)
             self._bits = 0
+            ys, xs = np.nonzero(walkable)
+            self._box = ((min(int(ys.min()), self.r0), min(int(xs.min()), self.c0)),
+                         (int(ys.max()) + 1, int(xs.max()) + 1))
             self.visited[self.r, self.c] = True
             self.corners.append((self.c, self.r))
         elif j % 2 == 0:

@@ -5,8 +5,8 @@ from collections import deque
 
 import numpy as np
 
-from housewire_model.planlift.enclosure import crossings, island_rays, parity_moves
-from housewire_model.planlift.grammar import _run, line_moves
+from housewire_model.planlift.enclosure import crossings, island_rays, parity_moves, ray_prefix
+from housewire_model.planlift.grammar import _run, line_moves, tokens_to_close
 
 
 def test_island_rays_by_hand():
@@ -116,3 +116,55 @@ def test_parity_moves_match_a_brute_force_search():
         kept += int(want[judged].sum())
         refused += int((ways & ~want)[judged].sum())
     assert checked > 800 and kept > 2000 and refused > 300
+
+
+def _oracle_tokens(avail, r0, c0, depth, rays):
+    """tokens_to_close with rays by fixed-point iteration over (parity, pixel): a pen closes holding the bits
+    its closing side takes back to none; one token moves it anywhere on its row's run (its bits changed by
+    the rays crossed) or its column's run, the two in turn."""
+    H, W = avail.shape
+    B, far = 1 << len(rays), depth + 1
+    pref = ray_prefix(rays, (H, W))
+    across, down = np.full((B, H, W), far), np.full((B, H, W), far)
+    for y in range(r0 + 1, H):
+        for x in range(W):
+            a, b = sorted((x, c0))
+            if avail[y, x] and x != c0 and avail[y, a:b + 1].all() and avail[r0 + 1:y + 1, c0].all():
+                across[pref[y, x] ^ pref[y, c0], y, x] = 0
+    for _ in range(depth + 1):
+        for b in range(B):
+            for y, x in np.argwhere(avail):
+                lo, hi = _run(avail[y], x)
+                best = 1 + min(down[b ^ pref[y, x] ^ pref[y, q], y, q] for q in range(lo, hi + 1))
+                across[b, y, x] = min(across[b, y, x], best if best <= depth else far)
+                lo, hi = _run(avail[:, x], y)
+                best = 1 + min(across[b, q, x] for q in range(lo, hi + 1))
+                down[b, y, x] = min(down[b, y, x], best if best <= depth else far)
+    return across, down
+
+
+def test_tokens_to_close_per_parity_matches_a_fixed_point():
+    """The corner budget per parity: equal to a fixed-point count on random grids with islands, the plain
+    count's where the rays are none, and never below it (a closing round an island is no closing)."""
+    rng = np.random.default_rng(0)
+    checked = differs = 0
+    for _ in range(120):
+        H, W = (int(v) for v in rng.integers(6, 10, 2))
+        avail = np.zeros((H, W), bool)
+        avail[1:-1, 1:-1] = rng.random((H - 2, W - 2)) < 0.85
+        rays = island_rays(avail)
+        if not 0 < len(rays) <= 3:
+            continue
+        free = np.argwhere(avail[1:-1]) + (1, 0)
+        r0, c0 = (int(v) for v in free[rng.integers(len(free))])
+        depth = int(rng.integers(2, 8))
+        across, down = tokens_to_close(avail, r0 - 1, c0, depth, rays)
+        want = _oracle_tokens(avail, r0 - 1, c0, depth, rays)
+        assert (across == want[0]).all() and (down == want[1]).all(), (avail.astype(int), r0 - 1, c0, rays)
+        plain = tokens_to_close(avail, r0 - 1, c0, depth)
+        none = tokens_to_close(avail, r0 - 1, c0, depth, rays[:0])
+        assert (none[0][0] == plain[0]).all() and (none[1][0] == plain[1]).all()
+        assert (across >= plain[0][None]).all() and (down >= plain[1][None]).all()
+        checked += 1
+        differs += int((across[0] > plain[0]).any())
+    assert checked >= 50 and differs >= 10
