@@ -28,7 +28,8 @@ tokens that keep it a plan the builder can raise:
   after it;
 * a room encloses at least ``min_room_pixels`` pixels (the builder drops
   smaller rooms of a plan, so a plan written as an RPLAN image builds into
-  the same house);
+  the same house), and in a small pocket of free space a room's walk is not
+  led where every way to close encloses fewer (:func:`~.pocket.pocket_moves`);
 * with ``footprint`` (a condition's bucket: ``small``, ``medium``,
   ``large``), the exterior closes only where its area falls in that bucket
   (:func:`~housewire_data.condition.vocabulary.footprint_bucket`, the
@@ -56,6 +57,8 @@ from housewire_data.condition.vocabulary import FOOTPRINT_BUCKETS, ROOM_CLASS_CO
 
 from .enclosure import crossings, island_rays, parity_moves, ray_prefix
 from .outlines import GRID
+from .pocket import pocket_moves
+from .pocket import ring_pixel_count as _pixels
 from .tokens import END, N_TYPES, TYPE_BASE, VOCAB
 
 __all__ = ["PlanGrammar", "fill_ring", "line_moves", "tokens_to_close", "BUDGET_WATCH"]
@@ -64,14 +67,6 @@ __all__ = ["PlanGrammar", "fill_ring", "line_moves", "tokens_to_close", "BUDGET_
 def fill_ring(corners: np.ndarray) -> np.ndarray:
     """The pixels (GRID, GRID) ``[row, col]`` inside or on a ring (K, 2) ``(col, row)``."""
     return ring_pixels(corners, GRID)
-
-
-def _pixels(corners: list[tuple[int, int]]) -> int:
-    """The pixels a simple rectilinear pixel-index ring encloses, itself included (Pick: area + perimeter / 2 + 1)."""
-    p = np.asarray(corners, np.int64)
-    x, y = p[:, 0], p[:, 1]
-    area = abs(int(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))) / 2
-    return int(round(area + np.abs(np.roll(p, -1, 0) - p).sum() / 2 + 1))
 
 
 def _run(line: np.ndarray, at: int) -> tuple[int, int]:
@@ -423,6 +418,19 @@ class PlanGrammar:
         if len(late) < len(keep) or self._closable():
             out[late] = False
 
+    def _big_enough(self, out: np.ndarray, moves: np.ndarray, walk: np.ndarray, along_row: bool) -> None:
+        """In a small pocket, drop a room's moves (``out[moves]``) after which no ring closes round its least
+        pixels (:func:`~.pocket.pocket_moves`)."""
+        if self.rooms == 0:
+            return
+        keep = moves[out[moves]]
+        if len(keep):
+            (top, left), (bottom, right) = self._box  # the outline's walkable box: the same answers, cheaper
+            corners = [(x - left, y - top) for x, y in self.corners]
+            out[keep] = pocket_moves(walk[top:bottom, left:right], self._rays - (top, left), self._bits, corners,
+                                     self.r0 - top, self.c0 - left, keep - (left if along_row else top),
+                                     along_row, self.min_room)
+
     def _type_ok(self) -> np.ndarray:
         """(N_TYPES,) bool: the room types the next room may have. None beyond an asked class's count; and
         while asked rooms are missing, a type that counts for none of them only where the missing rooms still
@@ -475,6 +483,7 @@ class PlanGrammar:
             out[cols] = (down | up) & line_moves(walk, r, c, lo, hi, (self.r0 + 1, self.c0))
             if len(self._rays) and out[cols].any():
                 out[cols] &= parity_moves(walk, self._rays, self._bits, r, c, lo, hi, True, (self.r0 + 1, self.c0))
+            self._big_enough(out, cols, walk, True)
             out[c] = False
             self._in_time(out, cols, lambda x: (np.full(len(x), r), x), False, walk)
         elif room_for_more:  # a row: a side along column c
@@ -489,6 +498,7 @@ class PlanGrammar:
             out[rows] = (right | left) & line_moves(walk.T, c, r, lo, hi, (self.c0, self.r0 + 1), False)
             if len(self._rays) and out[rows].any():
                 out[rows] &= parity_moves(walk, self._rays, self._bits, r, c, lo, hi, False, (self.r0 + 1, self.c0))
+            self._big_enough(out, rows, walk, False)
             out[r] = False
             self._in_time(out, rows, lambda y: (y, np.full(len(y), c)), True, walk)
         if j >= 2 and self._closable():
