@@ -377,10 +377,17 @@ class PlanGrammar:
         house stays under ``max_segments`` segments. A prism of ``K`` corners is ``3 K`` segments; a roof
         over an exterior of ``K`` corners is counted as ``4 K`` (the builder's hip, gable and mansard roofs
         over synthetic plans are 1.75 to 3.2 K); a room of 4 corners (12 segments) must still fit after
-        the exterior."""
+        the exterior, and after any outline each asked room still missing."""
         left = self.max_segments - 1 - self._segments(0)
-        by_segments = (left - 12) // 7 if self.rooms == 0 else left // 3
+        if self.rooms == 0:
+            by_segments = (left - 12 * max(1, sum(n for _, n in self.asked))) // 7
+        else:
+            by_segments = (left - 12 * self._missing()) // 3
         return min(self.max_corners, by_segments)
+
+    def _missing(self) -> int:
+        """The asked rooms not yet begun (the room being drawn counts as begun)."""
+        return sum(max(0, n - int(self.counts[codes].sum())) for codes, n in self.asked)
 
     def _segments(self, k: int) -> int:
         """The house's segments as :meth:`corner_limit` counts them once the outline drawn closes with ``k``
@@ -437,14 +444,12 @@ class PlanGrammar:
         fit after it (rooms, tokens and segments, each room at its least: 4 corners)."""
         ok = np.ones(N_TYPES, bool)
         helps = np.zeros(N_TYPES, bool)
-        missing = 0
         for codes, n in self.asked:
-            have = int(self.counts[codes].sum())
-            if have >= n:
+            if self.counts[codes].sum() >= n:
                 ok[codes] = False
             else:
                 helps[codes] = True
-                missing += n - have
+        missing = self._missing()
         if missing and not self._rooms_fit(missing):
             ok &= helps
         return ok

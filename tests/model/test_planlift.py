@@ -639,3 +639,34 @@ def test_plans_stay_under_the_segment_limit():
             raised_n += 1
         assert g.tokens[-1] == END
     assert raised_n >= 18
+
+
+def test_segments_are_kept_for_the_asked_rooms():
+    """A room program keeps segments for its rooms: the exterior's corner limit leaves 12 segments (a 4-corner
+    room) per asked room, and a room's limit 12 per asked room still missing after it; so in random walks
+    under a 180-segment limit with three asked rooms, every room begins with segments left for itself and
+    every asked room still missing (a room of another type is drawn only where they fit)."""
+    from housewire_model.planlift.grammar import PlanGrammar
+    from housewire_model.planlift.tokens import TYPE_BASE
+
+    assert PlanGrammar().corner_limit() == 55  # (400 - 1 - 12) // 7
+    assert PlanGrammar({"bathroom": 2, "bedroom": 3}).corner_limit() == 48  # (399 - 60) // 7
+    g = PlanGrammar({"bathroom": 2, "bedroom": 3})
+    for t in (100, 100, 120, 120):  # a 4-corner exterior: 28 segments
+        g.push(t)
+    g.push(TYPE_BASE + 3)  # the first room a bathroom: four asked rooms still missing after it
+    assert g.corner_limit() == min(64, (399 - 28 - 48) // 3)
+    rng = np.random.default_rng(6)
+    starts = tight = 0
+    for _ in range(8):
+        g = PlanGrammar({"bathroom": 1, "kitchen": 1, "balcony": 1}, max_tokens=10**6, max_segments=180)
+        while not g.done:
+            if g.j == 0 and g.rooms > 0:
+                left = 180 - 1 - g._segments(0)
+                assert left >= 12 * (g._missing() + 1), (left, g._missing(), g.tokens)
+                starts += 1
+                tight += left < 12 * (g._missing() + 2)
+            ok = np.flatnonzero(g.allowed())
+            marks = ok[ok >= TYPE_BASE]
+            g.push(int(rng.choice(marks if len(marks) and rng.random() < 0.7 else ok)))
+    assert starts >= 30 and tight >= 3
