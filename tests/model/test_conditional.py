@@ -224,11 +224,13 @@ def distinct_programs(tiny_dataset, tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def conditional_run(memorizing_autoencoder, distinct_programs, tmp_path_factory):
-    """A conditional transformer on the session's memorizing autoencoder (tests/model/conftest.py)."""
+    """A conditional transformer of 150 steps on the session's memorizing autoencoder (tests/model/conftest.py).
+    150 is where the asked programs come back as at 250 (15 of 16 at sampling seeds 0 to 3 for each of 150, 175
+    and 250 steps); at 125 it is 9 to 12 of 16, at 100 none (docs/testing.md)."""
     from housewire_model.train import train_transformer
     from tests.helpers import overfit_config
 
-    cfg = overfit_config(250, 250)
+    cfg = overfit_config(250, 150)
     cfg.transformer.conditional = cfg.transformer.room_tokens = cfg.transformer.remaining_counts = True  # --conditional
     out = tmp_path_factory.mktemp("condrun") / "run"
     train_transformer(distinct_programs, out, cfg, memorizing_autoencoder / "last.pt", device="cpu",
@@ -302,8 +304,10 @@ def test_rejection_sampling_keeps_drawing_until_a_house_obeys_and_the_bench_agre
     hs = read_dataset(distinct_programs, "train")
     conditions = [Condition(house_condition(hs[i]).rooms) for i in range(4)]
     longest = max(len(hs[i].lines) for i in range(len(hs))) + 16  # room markers count as segments
-    kw = dict(conditions=conditions, temperature=1.5, batch=4, seed=3, progress=False, device="cpu",
-              max_segments=longest)  # a hot draw that never ends costs at most this
+    # at 0.3 (rooms asked, roof and footprint free) some houses obey at once, some after a miss, some never in 6
+    # draws: each path of the rejection is taken (at 1.5 none obeyed: every house was drawn 6 times for nothing)
+    kw = dict(conditions=conditions, temperature=0.3, batch=4, seed=3, progress=False, device="cpu",
+              max_segments=longest)  # a draw that never ends costs at most this
     once = sample_houses(conditional_run, 4, tmp_path / "once", **kw)
     assert once.rejection is None
     r = sample_houses(conditional_run, 4, tmp_path / "again", tries=6, **kw)
@@ -317,9 +321,10 @@ def test_rejection_sampling_keeps_drawing_until_a_house_obeys_and_the_bench_agre
     assert all(1 <= h["draws"] <= 6 and (h["obeys"] or h["draws"] == 6) for h in per)
     # a house that obeys stopped at the draw that obeyed: one obeying draw per obeying house
     assert j["obeyed"] == sum(h["obeys"] for h in per)
+    assert j["obeyed"] > j["first_obeyed"]  # a house that missed at first obeyed on a later draw
     first = condition_report(tmp_path / "once")
     kept = condition_report(tmp_path / "again")
-    assert kept.accuracy["rooms"] >= first.accuracy["rooms"]
+    assert kept.accuracy["rooms"] > first.accuracy["rooms"]
     # what the manifest says obeys is what hwire bench --conditions measures on the written houses
     written = json.loads((tmp_path / "again" / "manifest.json").read_text())["files"]
     obeys = [per[int(f[:5])]["obeys"] for f in written]
@@ -364,7 +369,8 @@ def test_cap_rooms_never_starts_a_room_beyond_the_asked_count(cache):
     asked = asked_rooms(cond.numpy(), v)
     g = lambda: torch.Generator().manual_seed(3)  # noqa: E731
     kw = dict(temperature=1.0, top_k=None, max_segments=40, min_segments=30, cache=cache, condition=cond)
-    free = _marker_counts(sample_tokens(m, 4, g(), **kw), m, classes)
+    free_seqs = sample_tokens(m, 4, g(), **kw)
+    free = _marker_counts(free_seqs, m, classes)
     capped_seqs = sample_tokens(m, 4, g(), **kw, cap_rooms=(torch.from_numpy(asked), torch.from_numpy(classes)))
     capped = _marker_counts(capped_seqs, m, classes)
     bed, bath = v.room_classes.index("bedroom"), v.room_classes.index("bathroom")
@@ -372,7 +378,7 @@ def test_cap_rooms_never_starts_a_room_beyond_the_asked_count(cache):
     assert (capped[:, bed] <= 1).all() and (capped[:, bath] == 0).all()
     assert capped.sum() > 0  # other rooms are still started (free classes are not capped)
     # the same draws until a capped marker would have been drawn
-    assert np.array_equal(capped_seqs[0][:1], sample_tokens(m, 4, g(), **kw)[0][:1])
+    assert np.array_equal(capped_seqs[0][:1], free_seqs[0][:1])
 
 
 def test_cap_rooms_needs_a_condition(conditional_run, tmp_path):
