@@ -11,8 +11,9 @@ import pytest
 from tests.helpers import overfit_config
 
 
-#: Steps of the session's memorizing run. The transformer's batch accuracy is 0.997 at 100 steps; at 125, 3 of 4
-#: samples copy a training house and the exterior's argmax completion is exact. The autoencoder keeps 250: the
+#: Steps of the session's memorizing run. At 125 the transformer's last batch accuracy is over 0.98, 3 of 4 samples
+#: copy a training house and the exterior's argmax completion is exact; at 100 the accuracy is 0.957 and no sample
+#: copies one (seeds 3 to 6), so it keeps 125 (docs/testing.md). The autoencoder keeps 250: the
 #: conditional transformer of tests/model/test_conditional.py, trained through it on other houses, needs them.
 #: (That test once seemed to need this transformer's 200 steps too; it never reads this transformer, and passes
 #: with it trained in another process, where nothing of this run but the autoencoder reaches it.)
