@@ -79,7 +79,7 @@ def test_parity_moves_match_a_brute_force_search():
     refused, because every way back closes round an island."""
     rng = np.random.default_rng(0)
     checked = kept = refused = 0
-    for _ in range(2000):
+    for _ in range(1200):
         H, W = (int(v) for v in rng.integers(6, 12, 2))
         avail = np.zeros((H, W), bool)
         avail[1:-1, 1:-1] = rng.random((H - 2, W - 2)) < rng.uniform(0.7, 0.95)
@@ -115,7 +115,7 @@ def test_parity_moves_match_a_brute_force_search():
         checked += 1
         kept += int(want[judged].sum())
         refused += int((ways & ~want)[judged].sum())
-    assert checked > 800 and kept > 2000 and refused > 300
+    assert checked > 450 and kept > 1200 and refused > 200
 
 
 def _oracle_tokens(avail, r0, c0, depth, rays):

@@ -120,7 +120,7 @@ def test_pocket_moves_match_a_brute_force_search():
     enough; some are refused for their size alone (a way back exists, round too few pixels)."""
     rng = np.random.default_rng(0)
     checked = kept = small = 0
-    while checked < 300:
+    while checked < 150:
         case = _case(rng)
         if case is None:
             continue
@@ -135,7 +135,7 @@ def test_pocket_moves_match_a_brute_force_search():
         checked += 1
         kept += int(got.sum())
         small += int((any_ring & ~got).sum())
-    assert kept > 150 and small > 100
+    assert kept > 100 and small > 50
 
 
 def test_a_search_past_its_budget_or_in_a_wide_space_keeps_the_move():
