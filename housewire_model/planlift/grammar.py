@@ -61,7 +61,7 @@ from .pocket import pocket_moves
 from .pocket import ring_pixel_count as _pixels
 from .tokens import END, N_TYPES, TYPE_BASE, VOCAB
 
-__all__ = ["PlanGrammar", "fill_ring", "line_moves", "tokens_to_close", "BUDGET_WATCH"]
+__all__ = ["PlanGrammar", "fill_ring", "line_moves", "tokens_to_close", "BUDGET_WATCH", "MAX_PARITY_RAYS"]
 
 
 def fill_ring(corners: np.ndarray) -> np.ndarray:
@@ -226,7 +226,6 @@ def tokens_to_close(avail: np.ndarray, r0: int, c0: int, depth: int,
         The outline's first corner.
     depth : int
         Count up to this many tokens; more is ``depth + 1``.
-
     rays : (K, 2) int64, optional
         The islands' rays, ``(row, col)`` in ``avail``'s frame.
 
