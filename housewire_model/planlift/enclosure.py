@@ -74,15 +74,6 @@ def ray_prefix(rays: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
     return out
 
 
-def _row_prefix(rays: np.ndarray, y: int, width: int) -> np.ndarray:
-    """(width,) int64: per column ``u`` of row ``y``, the rays crossed going from column 0 to ``u`` (bits)."""
-    out = np.zeros(width + 1, np.int64)
-    for j, (ry, rx) in enumerate(rays):
-        if y < ry:
-            out[rx + 1:] ^= 1 << j
-    return out[:width]
-
-
 def crossings(rays: np.ndarray, corners) -> int:
     """The rays an open rectilinear path crosses an odd number of times (bit ``j``: ray ``j``).
 
@@ -259,7 +250,8 @@ def parity_moves(walk: np.ndarray, rays: np.ndarray, bits: int, r: int, c: int, 
     # per stretch pixel: its parity against the line's column (row) 0, and its two side neighbours' labels
     # with the bits of the step into each
     if along_row:
-        along = _row_prefix(rays, r, W)[us]
+        row = ray_prefix(rays, (H, W))[r]
+        along = row[us]
         sides = [(lab[r - 1, us] if r > 0 else np.zeros(n_moves, int), np.zeros(n_moves, np.int64)),
                  (lab[r + 1, us] if r + 1 < H else np.zeros(n_moves, int), np.zeros(n_moves, np.int64))]
     else:
@@ -275,10 +267,7 @@ def parity_moves(walk: np.ndarray, rays: np.ndarray, bits: int, r: int, c: int, 
                 if rx == min(c, x):
                     step[us < ry] ^= 1 << j
             sides.append((lab[us, x], step))
-    if along_row:
-        at_bits = bits ^ int(_row_prefix(rays, r, W)[at])
-    else:
-        at_bits = bits
+    at_bits = bits ^ int(row[at]) if along_row else bits
     behind_node, beyond_node = n + 1, n + 2
     k = at - lo  # the pen's index on the stretch
 
@@ -295,10 +284,7 @@ def parity_moves(walk: np.ndarray, rays: np.ndarray, bits: int, r: int, c: int, 
         for i in (range(0, max(k, 0)) if sign > 0 else range(max(k + 1, 0), n_moves)):
             touch(uf, behind_node, i)  # the stretch behind the pen
         for i in order:  # from the far end towards the pen: the stretch beyond the new corner grows
-            x = lo + i
-            if along_row and x == tc:
-                pass  # line_moves' exception: kept
-            else:
+            if not (along_row and lo + i == tc):  # (line_moves' exception: kept)
                 corner_bits = at_bits ^ int(along[i])
                 ok[i] = any(labs[i] > 0 and uf.reaches(int(labs[i]), t_node, corner_bits ^ int(step[i]))
                             for labs, step in sides)

@@ -55,7 +55,7 @@ from housewire_data.build.image import ring_pixels
 from housewire_data.condition.footprint import outline_footprint
 from housewire_data.condition.vocabulary import FOOTPRINT_BUCKETS, ROOM_CLASS_CODES, footprint_bucket
 
-from .enclosure import crossings, island_rays, parity_moves, ray_prefix
+from .enclosure import island_rays, parity_moves, ray_prefix
 from .outlines import GRID
 from .pocket import pocket_moves
 from .pocket import ring_pixel_count as _pixels
@@ -424,17 +424,20 @@ class PlanGrammar:
         if len(late) < len(keep) or self._closable():
             out[late] = False
 
+    def _round_no_room(self, out: np.ndarray, moves: np.ndarray, walk: np.ndarray, lo: int, hi: int,
+                       along_row: bool) -> None:
+        """Drop the moves (``out[moves]``, ``moves`` = ``lo .. hi``) after which every way to close rings an
+        earlier room (:func:`~.enclosure.parity_moves`)."""
+        if len(self._rays) and out[moves].any():
+            out[moves] &= parity_moves(walk, self._rays, self._bits, self.r, self.c, lo, hi, along_row,
+                                       (self.r0 + 1, self.c0))
+
     def _big_enough(self, out: np.ndarray, moves: np.ndarray, walk: np.ndarray, along_row: bool) -> None:
         """In a small pocket, drop a room's moves (``out[moves]``) after which no ring closes round its least
         pixels (:func:`~.pocket.pocket_moves`)."""
-        if self.rooms == 0:
-            return
         keep = moves[out[moves]]
-        if len(keep):
-            (top, left), (bottom, right) = self._box  # the outline's walkable box: the same answers, cheaper
-            corners = [(x - left, y - top) for x, y in self.corners]
-            out[keep] = pocket_moves(walk[top:bottom, left:right], self._rays - (top, left), self._bits, corners,
-                                     self.r0 - top, self.c0 - left, keep - (left if along_row else top),
+        if self.rooms and len(keep):
+            out[keep] = pocket_moves(walk, self._rays, self._bits, self.corners, self.r0, self.c0, keep,
                                      along_row, self.min_room)
 
     def _type_ok(self) -> np.ndarray:
@@ -459,7 +462,7 @@ class PlanGrammar:
                 and self._segments(self.j) + 12 * (1 + more) <= self.max_segments - 1)
 
     def _end_ok(self) -> bool:
-        return self.rooms > 0 and all(self.counts[codes].sum() >= n for codes, n in self.asked)
+        return self.rooms > 0 and not self._missing()
 
     def allowed(self) -> np.ndarray:
         """(VOCAB,) bool: the tokens allowed next."""
@@ -485,8 +488,7 @@ class PlanGrammar:
             up = fv[r - 1, cols] & ((r - 1 > self.r0) | (cols > self.c0)) if r - 1 >= self.r0 else False
             walk = fv & self._canon
             out[cols] = (down | up) & line_moves(walk, r, c, lo, hi, (self.r0 + 1, self.c0))
-            if len(self._rays) and out[cols].any():
-                out[cols] &= parity_moves(walk, self._rays, self._bits, r, c, lo, hi, True, (self.r0 + 1, self.c0))
+            self._round_no_room(out, cols, walk, lo, hi, True)
             self._big_enough(out, cols, walk, True)
             out[c] = False
             self._in_time(out, cols, lambda x: (np.full(len(x), r), x), False, walk)
@@ -500,8 +502,7 @@ class PlanGrammar:
             left = fv[rows, c - 1] & ((rows > self.r0) | (c - 1 > self.c0)) if c > 0 else False
             walk = fv & self._canon
             out[rows] = (right | left) & line_moves(walk.T, c, r, lo, hi, (self.c0, self.r0 + 1), False)
-            if len(self._rays) and out[rows].any():
-                out[rows] &= parity_moves(walk, self._rays, self._bits, r, c, lo, hi, False, (self.r0 + 1, self.c0))
+            self._round_no_room(out, rows, walk, lo, hi, False)
             self._big_enough(out, rows, walk, False)
             out[r] = False
             self._in_time(out, rows, lambda y: (y, np.full(len(y), c)), True, walk)
@@ -560,8 +561,7 @@ class PlanGrammar:
         elif j % 2 == 0:
             a, b = sorted((self.c, token))
             self.visited[self.r, a:b + 1] = True
-            if len(self._rays):
-                self._bits ^= crossings(self._rays, [(self.c, self.r), (token, self.r)])
+            self._bits ^= int(self._prefix[self.r, self.c] ^ self._prefix[self.r, token])
             self.c = token
             self.corners.append((self.c, self.r))
         else:

@@ -44,7 +44,7 @@ class _Search:
         self.budget = budget
         self.H, self.W = rest.shape
 
-    def closes(self, corners, bits) -> bool:
+    def closes_at(self, corners, bits) -> bool:
         """Whether the walk, its last side vertical to corner ``corners[-1]``, closes here round enough
         pixels and no island."""
         c, r = corners[-1]
@@ -53,13 +53,12 @@ class _Search:
             return False
         a, b = sorted((c, c0))
         line = self.rest[r, a:b + 1].copy()
-        line[c - a] = True  # the pen's own pixel
+        line[c - a] = True  # the corner's own pixel is the closing side's first
         if not (line.all() and self.rest[r0 + 1:r, c0].all()):
             return False
-        ring = corners + [(c0, r)]
         if len(self.rays) and bits ^ crossings(self.rays, [(c, r), (c0, r)]):
             return False
-        return ring_pixel_count(ring) >= self.need
+        return ring_pixel_count(corners + [(c0, r)]) >= self.need
 
     def walk(self, corners, bits, vertical) -> bool | None:
         """From the last corner, a side along its column (``vertical``) or row next: True where some way on
@@ -76,10 +75,10 @@ class _Search:
             return False
         unknown = False
         for step in (-1, 1):
-            # the free run on this side, its far end first (longer sides, bigger rings: found sooner)
-            line = self.rest[y + step::step, x] if vertical else self.rest[y, x + step::step]
             if (vertical and not 0 <= y + step < self.H) or (not vertical and not 0 <= x + step < self.W):
                 continue
+            # the free run on this side, its far end first (longer sides, bigger rings: found sooner)
+            line = self.rest[y + step::step, x] if vertical else self.rest[y, x + step::step]
             run = int(np.argmin(line)) if not line.all() else len(line)
             for v in [(y if vertical else x) + step * (i + 1) for i in range(run)][::-1]:
                 if vertical:
@@ -100,13 +99,18 @@ class _Search:
                 unknown |= got is None
         return None if unknown else False
 
-    def closes_at(self, corners, bits) -> bool:
-        c, r = corners[-1]
-        self.rest[r, c] = True  # the corner's pixel is the closing side's first
-        try:
-            return self.closes(corners, bits)
-        finally:
-            self.rest[r, c] = False
+
+def _crop(walk, keep, corners, rays, r0, c0, moves, along_row):
+    """``walk`` and the coordinates cut to the box of ``keep``'s pixels, the corners and the target below the
+    first corner, one pixel round it (clipped to the grid)."""
+    ys, xs = np.nonzero(keep)
+    cs = np.asarray(corners)
+    top = max(min(ys.min(initial=r0), cs[:, 1].min(), r0) - 1, 0)
+    left = max(min(xs.min(initial=c0), cs[:, 0].min(), c0) - 1, 0)
+    bottom = min(max(ys.max(initial=r0 + 1), cs[:, 1].max(), r0 + 1) + 2, walk.shape[0])
+    right = min(max(xs.max(initial=c0), cs[:, 0].max(), c0) + 2, walk.shape[1])
+    return (walk[top:bottom, left:right], [(x - left, y - top) for x, y in corners], rays - (top, left),
+            r0 - top, c0 - left, moves - (left if along_row else top))
 
 
 def pocket_moves(walk: np.ndarray, rays: np.ndarray, bits: int, corners, r0: int, c0: int, moves: np.ndarray,
@@ -140,25 +144,20 @@ def pocket_moves(walk: np.ndarray, rays: np.ndarray, bits: int, corners, r0: int
     (M,) bool
         False where the search proved that no way on closes round ``min_pixels`` or more.
     """
-    c, r = corners[-1]
     ok = np.ones(len(moves), bool)
+    moves = np.asarray(moves)
+    # everything runs on the box of the walk, the outline so far and its target (the same answers, cheaper)
+    walk, corners, rays, r0, c0, moves = _crop(walk, walk, corners, rays, r0, c0, moves, along_row)
+    c, r = corners[-1]
     lab, _ = ndimage.label(walk)
     near = [int(lab[q]) for q in ((r - 1, c), (r + 1, c), (r, c - 1), (r, c + 1))
             if 0 <= q[0] < walk.shape[0] and 0 <= q[1] < walk.shape[1] and lab[q] > 0]
     reach = np.isin(lab, near)
     if not near or int(reach.sum()) > pocket:
         return ok  # a wide free space: nothing to search
-    # the search runs on the box of the pocket, the outline so far and its target (the same answers)
-    ys, xs = np.nonzero(reach)
-    cs = np.asarray(corners)
-    top, left = max(min(ys.min(), cs[:, 1].min(), r0) - 1, 0), max(min(xs.min(), cs[:, 0].min(), c0) - 1, 0)
-    bottom = min(max(ys.max(), cs[:, 1].max(), r0 + 1) + 2, walk.shape[0])
-    right = min(max(xs.max(), cs[:, 0].max(), c0) + 2, walk.shape[1])
-    walk = walk[top:bottom, left:right]
-    corners = [(x - left, y - top) for x, y in corners]
-    rays = rays - (top, left)
-    r0, c0, r, c = r0 - top, c0 - left, r - top, c - left
-    moves = np.asarray(moves) - (left if along_row else top)
+    # the search, on the box of the pocket the pen can still reach
+    walk, corners, rays, r0, c0, moves = _crop(walk, reach, corners, rays, r0, c0, moves, along_row)
+    c, r = corners[-1]
     for i, v in enumerate(moves):
         rest = walk.copy()
         if along_row:
