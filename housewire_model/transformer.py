@@ -320,14 +320,18 @@ class CoarseToFineTransformer(nn.Module):
             prev = torch.cat([self.start.expand(B, 1, d), c], dim=1)  # (B, S + 1, d)
         emb_pad = torch.cat([plain, emb.new_zeros(B, 1, TOKENS_PER_SEGMENT, d)], dim=1)
         groups = torch.cat([prev[:, :, None], emb_pad[:, :, : TOKENS_PER_SEGMENT - 1]], dim=2)
+        # the fine stage reads each group alone: only the groups with a target (each real segment's, and the
+        # end token's after them) go through it, not the padding after a row's end
+        target = _targets(tokens, mask, self.end)  # (B, S + 1, 4)
+        rows, at = (target[..., 0] != IGNORE).nonzero(as_tuple=True)  # (G,) each: the live groups, row-major
         context = None
         if self.window:  # group s reads segments s - W .. s - 1 (zeros before the first)
             W = self.window
             hist = torch.cat([emb.new_zeros(B, W, TOKENS_PER_SEGMENT, d), emb], dim=1)
-            idx = torch.arange(S + 1, device=emb.device)[:, None] + torch.arange(W, device=emb.device)
-            context = hist[:, idx].reshape(B * (S + 1), W * TOKENS_PER_SEGMENT, d)
-        logits = self.fine_stage(groups.reshape(B * (S + 1), TOKENS_PER_SEGMENT, d), context)
-        return _loss(logits.reshape(B, -1, self.vocab), _targets(tokens, mask, self.end).reshape(B, -1))
+            idx = at[:, None] + torch.arange(W, device=emb.device)
+            context = hist[rows[:, None], idx].reshape(len(rows), W * TOKENS_PER_SEGMENT, d)
+        logits = self.fine_stage(groups[rows, at], context)  # (G, 4, vocab)
+        return _loss(logits, target[rows, at])
 
     # ------------------------------------------------------------------ sampling
 
