@@ -4,6 +4,7 @@ plus the quantizer's auxiliary loss."""
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import torch
@@ -34,13 +35,20 @@ def blurred_cross_entropy(logits: torch.Tensor, target: torch.Tensor, mask: torc
 
     logits (B, L, 6, n), target (B, L, 6) int64, mask (B, L) bool.
     """
-    n = logits.shape[-1]
-    k = torch.arange(n, device=logits.device, dtype=logits.dtype)
-    w = torch.exp(-((k - target[..., None].to(logits.dtype)) ** 2) / (2 * sigma**2)) if sigma > 0 else F.one_hot(target, n).to(logits.dtype)
-    w = w / w.sum(-1, keepdim=True)
+    w = _blur_table(logits.shape[-1], float(sigma), logits.dtype, logits.device)[target]  # (B, L, 6, n)
     nll = -(w * F.log_softmax(logits.float(), dim=-1)).sum(-1)  # (B, L, 6)
     m = mask[..., None].expand_as(nll).to(nll.dtype)
     return (nll * m).sum() / m.sum().clamp(min=1.0)
+
+
+@functools.lru_cache(maxsize=8)
+def _blur_table(n: int, sigma: float, dtype: torch.dtype, device: torch.device) -> torch.Tensor:
+    """(n, n): row ``t`` the normalized Gaussian of ``sigma`` bins round bin ``t`` (one-hot for 0), looked up
+    per target instead of computed per coordinate."""
+    k = torch.arange(n, device=device, dtype=dtype)
+    t = k[:, None]
+    w = torch.exp(-((k - t) ** 2) / (2 * sigma**2)) if sigma > 0 else torch.eye(n, device=device, dtype=dtype)
+    return w / w.sum(-1, keepdim=True)
 
 
 def segment_tokens(indices: torch.Tensor) -> torch.Tensor:

@@ -37,18 +37,21 @@ def segment_graph(lines: np.ndarray) -> np.ndarray:
     vert = lines.ravel()
     order = np.argsort(vert, kind="stable")
     seg, vert = seg[order], vert[order]
-    pairs = []
+    # every ordered pair of the segment ends at each vertex, at once: the entries of a group of k ends
+    # (consecutive after the sort) each pair with the k entries of their group
     starts = np.flatnonzero(np.r_[True, vert[1:] != vert[:-1]])
-    ends = np.r_[starts[1:], len(vert)]
-    for s, e in zip(starts.tolist(), ends.tolist()):
-        group = seg[s:e]
-        if len(group) > 1:
-            a, b = np.meshgrid(group, group, indexing="ij")
-            keep = a != b
-            pairs.append(np.stack([a[keep], b[keep]], axis=1))
-    if not pairs:
+    sizes = np.diff(np.r_[starts, len(vert)])
+    k = np.repeat(sizes, sizes)  # each entry's group size
+    a = np.repeat(seg, k)
+    first = np.repeat(np.repeat(starts, sizes), k)  # the first position of its group
+    block = np.repeat(np.cumsum(k) - k, k)  # where each entry's run of pairs begins
+    b = seg[first + np.arange(len(a)) - block]
+    keep = a != b
+    if not keep.any():
         return np.zeros((2, 0), dtype=np.int64)
-    p = np.unique(np.concatenate(pairs), axis=0)
+    n = len(lines)
+    code = np.unique(a[keep] * n + b[keep])  # sorted by (source, target), each pair once
+    p = np.stack([code // n, code % n], axis=1)
     # segments sharing both vertices are repeats, not neighbours: keep pairs that share exactly one
     shared = (lines[p[:, 0]][:, :, None] == lines[p[:, 1]][:, None, :]).sum(axis=(1, 2))
     return p[shared == 1].T.copy()

@@ -22,6 +22,19 @@ def test_segment_graph_exact():
     assert segment_graph(np.array([[0, 1], [1, 0]])).shape == (2, 0)
 
 
+def test_segment_graph_equals_its_definition_on_random_segment_sets():
+    """Every ordered pair (i, j), i != j, whose 2 x 2 endpoint comparisons match exactly once, and no other,
+    sorted by (source, target): on 500 random sets with repeated, reversed and degenerate segments."""
+    rng = np.random.default_rng(0)
+    for _ in range(500):
+        l = rng.integers(0, rng.integers(1, 20), size=(rng.integers(0, 30), 2))
+        want = [(i, j) for i in range(len(l)) for j in range(len(l))
+                if i != j and (l[i][:, None] == l[j][None, :]).sum() == 1]
+        g = segment_graph(l)
+        assert g.dtype == np.int64 and g.shape == (2, len(want))
+        assert [tuple(x) for x in g.T.tolist()] == want
+
+
 def test_segment_features_exact():
     v, l = square_with_post()
     f = segment_features(v, l)
