@@ -57,14 +57,17 @@ def dask_processes(n_workers: int):
             c.wait_for_workers(n_workers, timeout=60)
         yield address, workers
     finally:
-        for p in reversed(procs):
-            if p.poll() is None:
-                p.terminate()
-        for p in procs:
-            try:
-                p.wait(timeout=20)
-            except subprocess.TimeoutExpired:
-                p.kill()
-                p.wait()
+        # the workers first, while their scheduler still answers their goodbye (a worker whose scheduler
+        # has gone retries it until its connect timeout), then the scheduler
+        for group in (list(workers.values()), procs[:1]):
+            for p in group:
+                if p.poll() is None:
+                    p.terminate()
+            for p in group:
+                try:
+                    p.wait(timeout=20)
+                except subprocess.TimeoutExpired:
+                    p.kill()
+                    p.wait()
 
 
