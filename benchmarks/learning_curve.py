@@ -10,7 +10,7 @@ With ``--train`` it first runs ``hwire train --data DS -o RUN --config ...
 ``snapshot_every`` decides where the curve has points (``small`` keeps a
 transformer snapshot every 1,000 steps). Then, for every transformer snapshot
 (``RUN/transformer/snapshots/step-*.pt``) and the last checkpoint, it samples
-``-n`` houses with ``hwire sample`` and benches them with ``hwire bench
+``-n`` houses as ``hwire sample`` does and benches them with ``hwire bench
 --metrics cd,cvp,kld`` against the reference split (default: the dataset the
 run was trained on, its test split), and measures the transformer's
 teacher-forced loss on the first ``--loss-n`` houses of that split
@@ -120,14 +120,17 @@ def evaluate_point(ckpt: Path, work: Path, reference: Path, split: str, n: int, 
                    seed: int, max_segments: int | None = None, loss_n: int = 128, name: str | None = None) -> dict:
     """Sample ``n`` houses from one checkpoint and bench them; the metrics, the valid share and the
     teacher-forced loss on the first ``loss_n`` houses of the reference split (``heldout_loss``)."""
+    from housewire_model.generate import sample_houses
     from housewire_model.heldout import heldout_loss
 
     name = name or ckpt.stem
     samples = work / f"samples-{name}"
     report = work / f"bench-{name}.json"
-    limit = ["--max-segments", max_segments] if max_segments else []
-    _hwire("sample", "--checkpoint", ckpt, "-n", n, "-o", samples, "--temperature", temperature, "--seed", seed,
-           "-q", "--overwrite", *limit)
+    # what `hwire sample --checkpoint CKPT -n N -o SAMPLES --temperature T --seed S --overwrite` writes, in this
+    # process (a point costs its sampling, not a fresh interpreter's imports of torch and the model's libraries)
+    r = sample_houses(ckpt, n, samples, temperature=temperature, seed=seed, max_segments=max_segments,
+                      progress=False, overwrite=True)
+    print(f"wrote {r.written} houses to {samples} in {r.seconds:.1f} s", file=sys.stderr)
     manifest = json.loads((samples / "manifest.json").read_text())
     row = {"valid": 100.0 * manifest["written"] / manifest["requested"]}
     if loss_n:
