@@ -196,8 +196,11 @@ def _clean_cut(reg: np.ndarray, axis: int, pos: int) -> bool:
 def _fits(piece: np.ndarray) -> bool:
     if piece.sum() < _MIN_AREA:
         return False
-    # every part of a room at least _MIN_SIDE wide: no slivers
-    return bool(np.array_equal(_opened(piece, _MIN_SIDE), piece))
+    # every part of a room at least _MIN_SIDE wide: no slivers. The opening of a mask lies inside it and reads
+    # nothing beyond its bounding box (the filters' border is 0, as the pixels outside are): the box alone
+    rows, cols = np.flatnonzero(piece.any(1)), np.flatnonzero(piece.any(0))
+    box = piece[rows[0] : rows[-1] + 1, cols[0] : cols[-1] + 1]
+    return bool(np.array_equal(_opened(box, _MIN_SIDE), box))
 
 
 def _nearest(labels: np.ndarray, axis: int, step: int) -> np.ndarray:

@@ -176,3 +176,21 @@ def test_same_seed_same_bytes_other_seed_other_plans(tmp_path):
     assert all(x.read_bytes() != y.read_bytes() for x, y in zip(a, c))
     assert [p.name for p in a] == [f"{i}.png" for i in range(5)]
     assert read_plan(a[2]).plan_id == 2
+
+
+def test_a_room_fits_as_the_opening_of_the_whole_grid_says():
+    """``_fits`` opens the piece's bounding box alone; that is the opening of the whole grid, on 300 random
+    rectilinear pieces (unions of rectangles, slivers among them) placed anywhere in it, edges included."""
+    from housewire_data.plans.synth import _MIN_AREA, _MIN_SIDE, _fits, _opened
+
+    rng = np.random.default_rng(0)
+    answers = set()
+    for _ in range(300):
+        piece = np.zeros((90, 110), bool)
+        for _ in range(rng.integers(1, 4)):
+            r, c = rng.integers(0, 80), rng.integers(0, 100)
+            piece[r : r + rng.integers(3, 45), c : c + rng.integers(3, 45)] = True
+        want = piece.sum() >= _MIN_AREA and np.array_equal(_opened(piece, _MIN_SIDE), piece)
+        assert _fits(piece) == want
+        answers.add(bool(want))
+    assert answers == {True, False}
