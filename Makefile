@@ -13,9 +13,12 @@ install: $(STAMP)
 
 $(STAMP): pyproject.toml Makefile
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install -q --upgrade pip
-	$(BIN)/python -m pip install -q $(TORCH_PIN)
-	$(BIN)/python -m pip install -q -e '.[test]'
+	$(BIN)/python -m pip install -q --upgrade pip 'setuptools>=68' wheel
+	$(BIN)/python -m pip install -q --no-compile $(TORCH_PIN)
+	$(BIN)/python -m pip install -q --no-compile --no-build-isolation -e '.[test]'
+	@# pip compiles each file in turn; compileall on every core writes the same bytecode in half the time
+	@# (a file it cannot compile, as pip, is skipped: -qq)
+	$(BIN)/python -m compileall -qq -j 0 $(VENV)/lib || true
 	touch $(STAMP)
 
 # make demo: every stage on 200 synthetic plans in minutes, ending on the shipped checkpoints' houses
