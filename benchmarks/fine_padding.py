@@ -67,7 +67,7 @@ def main(argv=None) -> int:
     mask = torch.arange(S)[None] < torch.tensor(lengths)[:, None]
     ways = {"live groups": lambda: model(tokens, mask), "every group": lambda: all_groups_loss(model, tokens, mask)}
     with torch.no_grad():
-        losses = {k: float(f().loss) for k, f in ways.items()}
+        losses = {k: f().loss.item() for k, f in ways.items()}
     assert abs(losses["live groups"] - losses["every group"]) <= 1e-5 * abs(losses["every group"]), losses
     spent = dict.fromkeys(ways, 0.0)
     for _ in range(a.steps):

@@ -40,7 +40,7 @@ def test_live_groups_give_the_loss_and_gradients_of_every_group(context):
         model.zero_grad(set_to_none=True)
         out = f()
         out.loss.backward()
-        losses.append((float(out.loss), out.accuracy))
+        losses.append((out.loss.item(), out.accuracy))
         grads.append({n: p.grad.clone() for n, p in model.named_parameters() if p.grad is not None})
     assert losses[0][0] == pytest.approx(losses[1][0], rel=1e-6) and losses[0][1] == losses[1][1]
     assert grads[0].keys() == grads[1].keys() and len(grads[0]) > 10
