@@ -16,10 +16,8 @@ BUDGET=${2:-900}
 CKPT=checkpoints/synthetic-small.pt
 export OMP_NUM_THREADS=1 MKL_NUM_THREADS=1
 mkdir -p "$OUT"
-if [ ! -f "$OUT/dataset/manifest.json" ]; then
-  [ -f "$OUT/plans/.done" ] || { $HW synth-plans -n 2400 -o "$OUT/plans" --seed 13 && touch "$OUT/plans/.done"; }
-  $HW build-dataset "$OUT/plans" -o "$OUT/dataset" --seed 13
-fi
+. "$(dirname "$0")/plans.sh"
+plans_dataset 2400 13 "$OUT/plans" "$OUT/dataset"
 
 # name | seconds a step on one thread (measured: `hwire train transformer --steps 12`, two at a time, this 2-core machine, 2026-12-22) | settings
 ROWS=(

@@ -21,12 +21,11 @@ OUT=${1:-runs/synthetic-small-conditional}
 A="three bedrooms, two bathrooms and a gable roof"
 B="two bedrooms, one bathroom and a mansard roof"
 mkdir -p "$OUT"
-[ -f "$OUT/plans/.done" ] || { $HW synth-plans -n 2400 -o "$OUT/plans" --seed 13 2>/dev/null && touch "$OUT/plans/.done"; }
-$HW build-dataset "$OUT/plans" -o "$OUT/dataset" --seed 13 --roof mixed 2>/dev/null
+. "$(dirname "$0")/plans.sh"
+plans_dataset 2400 13 "$OUT/plans" "$OUT/dataset" --roof mixed
 $HW train --conditional --data "$OUT/dataset" -o "$OUT/run" --config small --steps 4000 --resume -q \
   --set transformer.remaining_counts=false
-[ -f "$OUT/more-plans/.done" ] || { $HW synth-plans -n 12000 -o "$OUT/more-plans" --seed 113 2>/dev/null && touch "$OUT/more-plans/.done"; }
-$HW build-dataset "$OUT/more-plans" -o "$OUT/more" --seed 113 --roof mixed 2>/dev/null
+plans_dataset 12000 113 "$OUT/more-plans" "$OUT/more" --roof mixed
 $HW train transformer --conditional --data "$OUT/more" -o "$OUT/run2" --init "$OUT/run/transformer/snapshots/step-003000.pt" \
   --set transformer.remaining_counts=false --set train_transformer.lr=1e-3 --steps 4000 --resume -q
 $HW train transformer --conditional --data "$OUT/more" -o "$OUT/run3" --init "$OUT/run2/transformer/last.pt" \

@@ -15,15 +15,10 @@ HW=.venv/bin/hwire
 PY=.venv/bin/python
 OUT=${1:-runs/geo}
 mkdir -p "$OUT"
-if [ ! -f "$OUT/dataset/manifest.json" ]; then
-  [ -f "$OUT/plans/.done" ] || { $HW synth-plans -n 2400 -o "$OUT/plans" --seed 13 2>/dev/null && touch "$OUT/plans/.done"; }
-  $HW build-dataset "$OUT/plans" -o "$OUT/dataset" --seed 13 2>/dev/null
-fi
+. "$(dirname "$0")/plans.sh"
+plans_dataset 2400 13 "$OUT/plans" "$OUT/dataset"
 $HW train autoencoder --data "$OUT/dataset" -o "$OUT/run" --config small --steps 4000 --resume -q
-if [ ! -f "$OUT/more/manifest.json" ]; then
-  [ -f "$OUT/more-plans/.done" ] || { $HW synth-plans -n 12000 -o "$OUT/more-plans" --seed 113 2>/dev/null && touch "$OUT/more-plans/.done"; }
-  $HW build-dataset "$OUT/more-plans" -o "$OUT/more" --seed 113 2>/dev/null
-fi
+plans_dataset 12000 113 "$OUT/more-plans" "$OUT/more"
 $HW train transformer --data "$OUT/more" -o "$OUT/tf" --config small --autoencoder "$OUT/run/autoencoder/last.pt" \
   --set transformer.geometry_input=true --steps 6000 --resume -q
 for ck in "$OUT"/tf/transformer/snapshots/step-*.pt "$OUT/tf/transformer/last.pt"; do

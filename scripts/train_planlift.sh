@@ -10,8 +10,8 @@ set -euo pipefail
 HW=.venv/bin/hwire
 OUT=${1:-runs/synthetic-planlift}
 mkdir -p "$OUT"
-[ -f "$OUT/plans/.done" ] || { $HW synth-plans -n 6000 -o "$OUT/plans" --seed 313 2>/dev/null && touch "$OUT/plans/.done"; }
-$HW build-dataset "$OUT/plans" -o "$OUT/dataset" --seed 313 2>/dev/null
+. "$(dirname "$0")/plans.sh"
+plans_dataset 6000 313 "$OUT/plans" "$OUT/dataset"
 $HW train --model planlift --data "$OUT/dataset" -o "$OUT/run" --config small --resume -q
 $HW pack "$OUT/run/planlift/last.pt" -o checkpoints/synthetic-planlift.pt \
   --note "dataset=hwire synth-plans -n 6000 --seed 313; hwire build-dataset --seed 313 (defaults)" \

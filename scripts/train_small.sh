@@ -16,15 +16,13 @@ HW=.venv/bin/hwire
 PY=.venv/bin/python
 OUT=${1:-runs/synthetic-small}
 mkdir -p "$OUT"
-[ -f "$OUT/plans/.done" ] || { $HW synth-plans -n 2400 -o "$OUT/plans" --seed 13 2>/dev/null && touch "$OUT/plans/.done"; }
-$HW build-dataset "$OUT/plans" -o "$OUT/dataset" --seed 13 2>/dev/null
+. "$(dirname "$0")/plans.sh"
+plans_dataset 2400 13 "$OUT/plans" "$OUT/dataset"
 $HW train --data "$OUT/dataset" -o "$OUT/run" --config small --steps 4000 --resume -q
-[ -f "$OUT/more-plans/.done" ] || { $HW synth-plans -n 12000 -o "$OUT/more-plans" --seed 113 2>/dev/null && touch "$OUT/more-plans/.done"; }
-$HW build-dataset "$OUT/more-plans" -o "$OUT/more" --seed 113 2>/dev/null
+plans_dataset 12000 113 "$OUT/more-plans" "$OUT/more"
 $HW train transformer --data "$OUT/more" -o "$OUT/run2" --init "$OUT/run/transformer/snapshots/step-003000.pt" \
   --set train_transformer.lr=1e-3 --steps 4000 --resume -q
-[ -f "$OUT/more2-plans/.done" ] || { $HW synth-plans -n 12000 -o "$OUT/more2-plans" --seed 213 2>/dev/null && touch "$OUT/more2-plans/.done"; }
-$HW build-dataset "$OUT/more2-plans" -o "$OUT/more2" --seed 213 2>/dev/null
+plans_dataset 12000 213 "$OUT/more2-plans" "$OUT/more2"
 $HW train transformer --data "$OUT/more2" -o "$OUT/run3" --init "$OUT/run2/transformer/last.pt" \
   --set train_transformer.lr=1e-3 --steps 4000 --resume -q
 $PY benchmarks/learning_curve.py --run "$OUT/run" --reference "$OUT/dataset" -n 64 --points 2048
