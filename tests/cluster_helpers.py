@@ -42,9 +42,9 @@ def dask_processes(n_workers: int):
 
     port = free_port()
     address = f"tcp://127.0.0.1:{port}"
-    procs = [subprocess.Popen([str(DASK), "scheduler", "--host", "127.0.0.1", "--port", str(port),
-                               "--no-dashboard"], env=dask_env(), cwd="/", stdout=subprocess.DEVNULL,
-                              stderr=subprocess.DEVNULL)]
+    scheduler = subprocess.Popen([str(DASK), "scheduler", "--host", "127.0.0.1", "--port", str(port),
+                                  "--no-dashboard"], env=dask_env(), cwd="/", stdout=subprocess.DEVNULL,
+                                 stderr=subprocess.DEVNULL)
     workers = {}
     try:
         for k in range(n_workers):
@@ -52,14 +52,13 @@ def dask_processes(n_workers: int):
                 [str(DASK), "worker", address, "--nthreads", "1", "--no-nanny", "--no-dashboard", "--host",
                  "127.0.0.1", "--name", f"w{k}"], env=dask_env(), cwd="/", stdout=subprocess.DEVNULL,
                 stderr=subprocess.DEVNULL)
-        procs += workers.values()
         with Client(address, timeout=60) as c:
             c.wait_for_workers(n_workers, timeout=60)
         yield address, workers
     finally:
         # the workers first, while their scheduler still answers their goodbye (a worker whose scheduler
         # has gone retries it until its connect timeout), then the scheduler
-        for group in (list(workers.values()), procs[:1]):
+        for group in (list(workers.values()), [scheduler]):
             for p in group:
                 if p.poll() is None:
                     p.terminate()
