@@ -56,7 +56,7 @@ rows = []
 for ck in points:
     h = heldout_loss(ck, data, "test", n=128)
     step = max(seconds) if ck.name == "last.pt" else int(ck.stem.split("-")[1])
-    sec = seconds.get(step, seconds[min(seconds, key=lambda s: abs(s - step))])
+    sec = seconds[min(seconds, key=lambda s: abs(s - step))]  # its own row, else the nearest logged
     rows.append((step, sec, h.loss, 100 * h.accuracy))
 with open(run / "table.tsv", "w") as f:
     f.write("step\tseconds\tloss\taccuracy\n")
