@@ -6,6 +6,14 @@ BIN := $(VENV)/bin
 # The exact torch pin lives here, not in pyproject.toml (users bring their own CUDA build).
 TORCH_PIN := torch==2.13.0
 STAMP := $(VENV)/.installed
+# The installer: uv (PyPI) resolves as pip does and installs the same versions, with its downloads and
+# unpacking in parallel (a fresh install: docs/testing.md). It reads no pip configuration, so the folders
+# where pip finds local wheels (this machine keeps its torch build in one) are handed to it.
+UV_PIN := uv==0.13.15
+FIND_LINKS = $(sort $(PIP_FIND_LINKS) $(shell $(PYTHON) -m pip config get global.find-links 2>/dev/null))
+# Python writes each module's bytecode when it first imports it, in every command below: a machine that sets
+# PYTHONDONTWRITEBYTECODE would compile every module again in each process (the tests start hundreds).
+unexport PYTHONDONTWRITEBYTECODE
 
 .PHONY: install demo test docs bench table1 mutants clean
 
@@ -13,12 +21,9 @@ install: $(STAMP)
 
 $(STAMP): pyproject.toml Makefile
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install -q --upgrade pip 'setuptools>=68' wheel
-	$(BIN)/python -m pip install -q --no-compile $(TORCH_PIN)
-	$(BIN)/python -m pip install -q --no-compile --no-build-isolation -e '.[test]'
-	@# pip compiles each file in turn; compileall on every core writes the same bytecode in half the time
-	@# (a file it cannot compile, as pip, is skipped: -qq)
-	$(BIN)/python -m compileall -qq -j 0 $(VENV)/lib || true
+	$(BIN)/python -m pip install -q $(UV_PIN)
+	$(BIN)/uv pip install -q --python $(BIN)/python $(foreach f,$(FIND_LINKS),--find-links $(f)) \
+		$(TORCH_PIN) -e '.[test]'
 	touch $(STAMP)
 
 # make demo: every stage on 200 synthetic plans in minutes, ending on the shipped checkpoints' houses
