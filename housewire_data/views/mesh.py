@@ -5,7 +5,9 @@
   each floor edge whose two verticals and ceiling edge exist bounds a wall quad.
 * The roof: a height field over the eave, so its faces are the polygons its
   segments enclose seen from above, lifted back to their vertices' heights;
-  every face is checked to be planar.
+  every face is checked to be planar. Its vertical faces (a gable end: seen
+  from above, a line) are the polygons that the edges those faces leave open
+  enclose in their vertical planes (kind ``gable``).
 
 Nothing is invented: a face whose bounding segments are missing is reported
 as open and left out, and the rest is still returned.
@@ -14,6 +16,7 @@ as open and left out, and the rest is still returned.
 from __future__ import annotations
 
 import itertools
+from collections import defaultdict
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -33,7 +36,7 @@ class Face:
 
     vertices: tuple[int, ...]
     component: int
-    kind: str  # floor | ceiling | wall | roof
+    kind: str  # floor | ceiling | wall | roof | gable (a roof's vertical face)
 
 
 @dataclass
@@ -77,6 +80,45 @@ def _planar(vertices: np.ndarray, ids: tuple[int, ...], tol: float = 1e-7) -> bo
     c = p.mean(axis=0)
     s = np.linalg.svd(p - c, compute_uv=False)
     return bool(s[-1] <= tol * max(1.0, s[0]))
+
+
+def _vertical_faces(vertices: np.ndarray, open_edges: list[tuple[int, int]]) -> list[Ring]:
+    """Faces in vertical planes that the open edges bound (a gable end: seen from above it is a line).
+
+    The edges are grouped by the vertical plane through them (an edge that is
+    itself vertical joins every plane it lies in), and each group is polygonized
+    in its plane's (along, up) coordinates.
+    """
+    planes: dict[tuple[float, float, float], list[tuple[int, int]]] = defaultdict(list)
+    upright = []
+    for a, b in open_edges:
+        d = vertices[b, :2] - vertices[a, :2]
+        n = float(np.hypot(*d))
+        if n < _TOL:
+            upright.append((a, b))
+            continue
+        d = d / n
+        if d[0] < -_TOL or (abs(d[0]) <= _TOL and d[1] < 0):
+            d = -d
+        off = float(d[0] * vertices[a, 1] - d[1] * vertices[a, 0])
+        planes[(round(d[0], 7), round(d[1], 7), round(off, 7))].append((a, b))
+    faces = []
+    for (dx, dy, off), edges in planes.items():
+        d = np.array([dx, dy])
+        for a, b in upright:
+            if abs(d[0] * vertices[a, 1] - d[1] * vertices[a, 0] - off) < 1e-7:
+                edges = edges + [(a, b)]
+        ids = sorted({i for e in edges for i in e})
+        st = {i: (float(vertices[i, :2] @ d), float(vertices[i, 2])) for i in ids}
+        lookup = {(round(s, 9), round(z, 9)): i for i, (s, z) in st.items()}
+        noded = shapely.unary_union(MultiLineString([[st[a], st[b]] for a, b in edges]))
+        for p in shapely.polygonize(shapely.get_parts(noded)).geoms:
+            if p.area <= _TOL:
+                continue
+            ring = [lookup.get((round(s, 9), round(z, 9))) for s, z in list(p.exterior.coords)[:-1]]
+            if None not in ring:
+                faces.append(tuple(ring))
+    return faces
 
 
 def component_faces(house: House, c: int) -> tuple[list[Face], list[str]]:
@@ -138,6 +180,15 @@ def component_faces(house: House, c: int) -> tuple[list[Face], list[str]]:
                 faces.append(Face(ids, c, "roof"))
             else:
                 problems.append(f"component {c}: a roof cycle of {len(ids)} segments is not planar")
+        # a gable end is vertical, so seen from above it is a line: the roof's edges that the faces above leave
+        # open (its rafters, and the eave edge under it that no sloped face holds) bound it in their vertical plane
+        uses: dict[tuple[int, int], int] = defaultdict(int)
+        for f in faces:
+            for a, b in zip(f.vertices, f.vertices[1:] + f.vertices[:1]):
+                uses[(min(a, b), max(a, b))] += 1
+        open_edges = [(a, b) for a, b in l.tolist() if uses[(min(a, b), max(a, b))] < 2]
+        for ring in _vertical_faces(v, open_edges):
+            faces.append(Face(ring, c, "gable"))
     return faces, problems
 
 

@@ -5,8 +5,8 @@ faces :mod:`housewire_data.views.mesh` finds:
 
 * the **building**: the exterior prism's floor (``ground``) and wall quads
   (``wall``), the roof's faces seen from above (``roof``), the roof's vertical
-  faces (``gable``: a gable end, found here because seen from above it has no
-  area), and the underside of the overhang (``overhang``: the eave polygon
+  faces (``gable``: a gable end, which the mesh finds in its vertical plane,
+  as seen from above it has no area), and the underside of the overhang (``overhang``: the eave polygon
   with the exterior's ceiling outline as its hole, facing down). Together they
   bound the union of the exterior prism and the roof's volume.
 * each **room**: its prism's ``floor``, ``ceiling`` and ``wall`` faces.
@@ -189,45 +189,6 @@ def _close_and_orient(vertices: np.ndarray, shell: Shell, name: str, problems: l
     shell.closed = True
 
 
-def _vertical_faces(vertices: np.ndarray, open_edges: list[tuple[int, int]]) -> list[Ring]:
-    """Faces in vertical planes that the open edges bound (a gable end: seen from above it is a line).
-
-    The edges are grouped by the vertical plane through them (an edge that is
-    itself vertical joins every plane it lies in), and each group is polygonized
-    in its plane's (along, up) coordinates.
-    """
-    planes: dict[tuple[float, float, float], list[tuple[int, int]]] = defaultdict(list)
-    upright = []
-    for a, b in open_edges:
-        d = vertices[b, :2] - vertices[a, :2]
-        n = float(np.hypot(*d))
-        if n < _TOL:
-            upright.append((a, b))
-            continue
-        d = d / n
-        if d[0] < -_TOL or (abs(d[0]) <= _TOL and d[1] < 0):
-            d = -d
-        off = float(d[0] * vertices[a, 1] - d[1] * vertices[a, 0])
-        planes[(round(d[0], 7), round(d[1], 7), round(off, 7))].append((a, b))
-    faces = []
-    for (dx, dy, off), edges in planes.items():
-        d = np.array([dx, dy])
-        for a, b in upright:
-            if abs(d[0] * vertices[a, 1] - d[1] * vertices[a, 0] - off) < 1e-7:
-                edges = edges + [(a, b)]
-        ids = sorted({i for e in edges for i in e})
-        st = {i: (float(vertices[i, :2] @ d), float(vertices[i, 2])) for i in ids}
-        lookup = {(round(s, 9), round(z, 9)): i for i, (s, z) in st.items()}
-        noded = shapely.unary_union(MultiLineString([[st[a], st[b]] for a, b in edges]))
-        for p in shapely.polygonize(shapely.get_parts(noded)).geoms:
-            if p.area <= _TOL:
-                continue
-            ring = [lookup.get((round(s, 9), round(z, 9))) for s, z in list(p.exterior.coords)[:-1]]
-            if None not in ring:
-                faces.append(tuple(ring))
-    return faces
-
-
 def _eave(house: House, roof: int, weld: np.ndarray) -> tuple[list[Polygon], list[Ring], float | None]:
     """The roof's lowest horizontal outline: polygons seen from above and their rings (welded ids)."""
     v = house.vertices
@@ -285,8 +246,8 @@ def house_solids(house: House) -> HouseSolids:
                 ceilings.append(f)
             else:
                 add(building, [_ring(f.vertices, weld)], "ground" if f.kind == "floor" else "wall")
-        for f in mesh.by_component(roof):
-            add(building, [_ring(f.vertices, weld)], "roof")
+        for f in mesh.by_component(roof):  # its sloped faces and its vertical ones (a gable end)
+            add(building, [_ring(f.vertices, weld)], f.kind)
         eaves, eave_rings, z0 = _eave(house, roof, weld)
         ceiling_z = [float(house.vertices[f.vertices[0], 2]) for f in ceilings]
         if z0 is None or not ceilings:
@@ -305,18 +266,6 @@ def house_solids(house: House) -> HouseSolids:
                 if sum(Polygon(vertices[list(r), :2]).area for r in inner) < poly.area - _TOL:
                     add(building, [outer, *inner], "overhang")
                 # else: no overhang, the eave is the ceiling outline and the welded edges meet
-        # the roof's vertical faces bound the edges still open: eave edges under a gable, its rafters
-        uses: dict[tuple[int, int], int] = defaultdict(int)
-        for rings in building.surfaces:
-            for a, b in _edges(rings):
-                uses[(min(a, b), max(a, b))] += 1
-        rl = house.lines[house.component == roof]
-        upright = {(min(int(weld[a]), int(weld[b])), max(int(weld[a]), int(weld[b])))
-                   for a, b in rl.tolist()
-                   if np.hypot(*(house.vertices[a, :2] - house.vertices[b, :2])) < _TOL}
-        open_edges = sorted({e for e, n in uses.items() if n == 1} | (upright - set(uses)))
-        for r in _vertical_faces(vertices, open_edges):
-            add(building, [r], "gable")
         _close_and_orient(vertices, building, "building", problems)
     else:
         problems.append(f"building: {len(exterior)} exterior and {len(roofs)} roof components (one of each expected)")

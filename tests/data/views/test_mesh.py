@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+import shapely
 import trimesh
 
 from housewire_data.build.house import BuildParams, build_house
@@ -53,15 +54,19 @@ def mixed_houses(plans_dir, tmp_path_factory):
     return houses
 
 
-def _eave_area(h) -> float:
-    """The area of the polygons the roof's lowest horizontal segments (its eave) enclose, from above."""
-    import shapely
+def _eave_polygons(h) -> list:
+    """The polygons the roof's lowest horizontal segments (its eave) enclose, from above."""
     from shapely.geometry import MultiLineString
 
     v, l = h.vertices, h.lines[h.semantic == SEMANTIC_ROOF]
     z0 = v[np.unique(l), 2].min()
     eave = l[(np.abs(v[l[:, 0], 2] - z0) < 1e-9) & (np.abs(v[l[:, 1], 2] - z0) < 1e-9)]
-    return sum(p.area for p in shapely.polygonize(MultiLineString(v[eave][:, :, :2].tolist()).geoms).geoms)
+    return list(shapely.polygonize(MultiLineString(v[eave][:, :, :2].tolist()).geoms).geoms)
+
+
+def _eave_area(h) -> float:
+    """The eave polygons' area."""
+    return sum(p.area for p in _eave_polygons(h))
 
 
 def test_gable_roof_faces_tile_the_eave():
@@ -76,8 +81,16 @@ def test_gable_roof_faces_tile_the_eave():
     h = build_house(make_plan(inside, [(mask, 0)]), BuildParams(wall_height=30.0, roof="gable"))[0]
     m = house_mesh(h)
     assert m.open_faces == []
-    roof = m.by_component(2)
+    roof = [f for f in m.by_component(2) if f.kind == "roof"]
     assert sorted(len(f.vertices) for f in roof) == [4, 4, 4, 5]
+    # and its three gable ends, each in a vertical plane: the short wing's triangle, and the two ends whose top
+    # is cut by the flat cap (quads)
+    gables = [f for f in m.by_component(2) if f.kind == "gable"]
+    assert sorted(len(f.vertices) for f in gables) == [3, 4, 4]
+    for f in gables:
+        p = h.vertices[list(f.vertices)]
+        assert np.linalg.svd(p[:, :2] - p[:, :2].mean(0), compute_uv=False)[-1] < 1e-12  # a line from above
+        assert np.ptp(p[:, 2]) > 0
     area = sum(Polygon(h.vertices[list(f.vertices), :2] * 128).area for f in roof)
     eave = Polygon([(79, 89), (140, 89), (140, 129), (180, 129), (180, 190), (79, 190)])
     assert area == pytest.approx(eave.area, rel=1e-12)
@@ -105,10 +118,21 @@ def test_built_houses_mesh_without_open_faces(mixed_houses):
     for h in mixed_houses:
         m = house_mesh(h)
         assert m.open_faces == [], (h.source, h.roof_style, m.open_faces)
-        roof = m.by_component(h.n_components - 1)
-        assert roof and all(f.kind == "roof" for f in roof)
+        faces = m.by_component(h.n_components - 1)
+        roof = [f for f in faces if f.kind == "roof"]
+        gables = [f for f in faces if f.kind == "gable"]
+        assert roof and len(roof) + len(gables) == len(faces)
+        assert (len(gables) > 0) == (h.roof_style == "gable"), (h.source, h.roof_style)
         area = sum(Polygon(h.vertices[list(f.vertices), :2]).area for f in roof)
         assert area == pytest.approx(_eave_area(h), rel=1e-9), (h.source, h.roof_style)
+        # with the eave polygon beneath it the roof closes a volume: no face of it is missing, gable ends included
+        tris, _ = triangulate_faces(h.vertices, faces)
+        z0 = h.vertices[np.unique(h.lines[h.component == h.n_components - 1]), 2].min()
+        eave = [shapely.constrained_delaunay_triangles(p) for p in _eave_polygons(h)]
+        under = np.array([[(x, y, z0) for x, y in t.exterior.coords[:3]] for g in eave for t in g.geoms])
+        tm = trimesh.Trimesh(np.concatenate([h.vertices[tris].reshape(-1, 3), under.reshape(-1, 3)]),
+                             np.arange(3 * (len(tris) + len(under))).reshape(-1, 3), process=True)
+        assert tm.is_watertight, (h.source, h.roof_style)
 
 
 def test_missing_segment_reports_the_open_face_and_keeps_the_rest(rect_house):
