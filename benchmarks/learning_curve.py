@@ -10,8 +10,8 @@ With ``--train`` it first runs ``hwire train --data DS -o RUN --config ...
 ``snapshot_every`` decides where the curve has points (``small`` keeps a
 transformer snapshot every 1,000 steps). Then, for every transformer snapshot
 (``RUN/transformer/snapshots/step-*.pt``) and the last checkpoint, it samples
-``-n`` houses as ``hwire sample`` does and benches them with ``hwire bench
---metrics cd,cvp,kld`` against the reference split (default: the dataset the
+``-n`` houses as ``hwire sample`` does and benches them as ``hwire bench
+--metrics cd,cvp,kld`` does (both in this process) against the reference split (default: the dataset the
 run was trained on, its test split), and measures the transformer's
 teacher-forced loss on the first ``--loss-n`` houses of that split
 (:func:`housewire_model.heldout.heldout_loss`): where it turns up while the
@@ -139,8 +139,18 @@ def evaluate_point(ckpt: Path, work: Path, reference: Path, split: str, n: int, 
         held = heldout_loss(ckpt, reference, split, n=loss_n, device="cuda" if torch.cuda.is_available() else "cpu")
         row.update({"heldout_loss": held.loss, "heldout_accuracy": 100.0 * held.accuracy})
     if manifest["written"]:
-        _hwire("bench", samples, "--reference", reference, "--split", split, "--points", points,
-               "--metrics", "cd,cvp,kld", "--json", report)
+        # what `hwire bench SAMPLES --reference REF --split SPLIT --points P --metrics cd,cvp,kld --json REPORT`
+        # does, in this process too (its table goes to stderr, as the training's output does)
+        import contextlib
+
+        from housewire_bench.config import resolve_config
+        from housewire_bench.run import run_bench
+
+        bench = run_bench(samples, reference, split,
+                          resolve_config(points=points, metrics=("cd", "cvp", "kld"), progress=False))
+        with contextlib.redirect_stdout(sys.stderr):
+            bench.print()
+        bench.write_json(report)
         row.update(json.loads(report.read_text())["metrics"])
     return row
 
