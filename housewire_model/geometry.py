@@ -32,7 +32,7 @@ import numpy as np
 import torch
 from torch import nn
 
-__all__ = ["fourier_features", "sequence_coords", "DecodedGeometry", "GeometryEmbedding"]
+__all__ = ["fourier_features", "sequence_coords", "segment_bins", "DecodedGeometry", "GeometryEmbedding"]
 
 #: A row without coordinates (a room-type marker, padding).
 NONE = -1
@@ -120,7 +120,6 @@ def sequence_coords(tokens: torch.Tensor, bins: torch.Tensor, mask: torch.Tensor
         *now* (6) then *delayed* (6) per row of the token batch (markers
         inserted); -1 for markers, padding and what is not known yet.
     """
-    from .roomtokens import insert_markers
 
     B, L, _ = bins.shape
     pid = tokens.reshape(B, 2 * L, 2)
@@ -135,11 +134,42 @@ def sequence_coords(tokens: torch.Tensor, bins: torch.Tensor, mask: torch.Tensor
     own = bins.masked_fill(~mask[..., None], NONE)
     delayed = torch.cat([own.new_full((B, min(lag, L), 6), NONE), own[:, : max(L - lag, 0)]], dim=1)
     out = torch.cat([now, delayed.masked_fill(~mask[..., None], NONE)], dim=-1)
-    if starts is None:
-        return out
-    out, new_mask = insert_markers(out, mask, starts, 0)
-    flag, _ = insert_markers(bins.new_zeros(B, L, 1), mask, starts, 1)  # marker rows: >= 1
+    return out if starts is None else _markers_inserted(out, mask, starts)
+
+
+def _markers_inserted(rows: torch.Tensor, mask: torch.Tensor, starts: torch.Tensor) -> torch.Tensor:
+    """Per-segment rows (B, L, K) with a row of -1 where
+    :func:`~housewire_model.roomtokens.insert_markers` puts a marker, and -1
+    for padding: (B, S, K)."""
+    from .roomtokens import insert_markers
+
+    out, new_mask = insert_markers(rows, mask, starts, 0)
+    flag, _ = insert_markers(rows.new_zeros(*rows.shape[:2], 1), mask, starts, 1)  # marker rows: >= 1
     return out.masked_fill((flag > 0) | ~new_mask[..., None], NONE)
+
+
+def segment_bins(bins: torch.Tensor, mask: torch.Tensor, starts: torch.Tensor | None = None) -> torch.Tensor:
+    """Each row's own endpoint bins, aligned with the token batch: the
+    targets of ``transformer.vertex_head``.
+
+    Parameters
+    ----------
+    bins : (B, L, 6) int64
+        The houses' quantized endpoints (``SegmentBatch.bins``).
+    mask : (B, L) bool
+        Real segments.
+    starts : (B, L) int64, optional
+        For a model with room-type tokens, the marker before each segment
+        (``SegmentBatch.room_start``): marker rows are inserted as in
+        :func:`~housewire_model.roomtokens.insert_markers`.
+
+    Returns
+    -------
+    (B, S, 6) int64
+        -1 for markers and padding.
+    """
+    out = bins.masked_fill(~mask[..., None], NONE)
+    return out if starts is None else _markers_inserted(out, mask, starts)
 
 
 class DecodedGeometry:

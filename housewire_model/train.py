@@ -269,7 +269,7 @@ def _transformer_model(cfg: ModelConfig, state, loader, device, autoencoder) -> 
     import torch
 
     from .conditioning import ConditionVocab, default_vocab, drop_condition, house_values
-    from .geometry import sequence_coords
+    from .geometry import segment_bins, sequence_coords
     from .roomtokens import insert_markers
     from .transformer import build_transformer
 
@@ -290,7 +290,7 @@ def _transformer_model(cfg: ModelConfig, state, loader, device, autoencoder) -> 
     elif init is not None:
         _extend_from(model, init)
 
-    if tc.geometry_input and tc.geometry_bins != ae.cfg.n_bins:
+    if (tc.geometry_input or tc.vertex_head) and tc.geometry_bins != ae.cfg.n_bins:
         raise UsageError(f"transformer.geometry_bins is {tc.geometry_bins}; the autoencoder quantizes to "
                          f"{ae.cfg.n_bins} bins (autoencoder.n_bins)")
 
@@ -301,6 +301,8 @@ def _transformer_model(cfg: ModelConfig, state, loader, device, autoencoder) -> 
         extra = {"coords": sequence_coords(tokens, batch.bins, mask, tc.geometry_lag,
                                          batch.room_start if tc.room_tokens else None)} \
             if tc.geometry_input else {}
+        if tc.vertex_head:  # the vertex head's targets: each segment's own endpoint bins, aligned as the coords
+            extra["vertex_bins"] = segment_bins(batch.bins, mask, batch.room_start if tc.room_tokens else None)
         if tc.room_tokens:
             tokens, mask = insert_markers(tokens, mask, batch.room_start, model.marker_base)
         if table is None:
@@ -309,7 +311,10 @@ def _transformer_model(cfg: ModelConfig, state, loader, device, autoencoder) -> 
             idx = torch.tensor([i for _, i in loader.indices(step)], device=device)
             out = m(tokens, mask, drop_condition(table[idx], vocab, tc.condition_dropout, tc.attribute_dropout),
                     **extra)
-        return out.loss, {"accuracy": out.accuracy}
+        values = {"accuracy": out.accuracy}
+        if out.vertex_loss is not None:
+            values["vertex_loss"] = out.vertex_loss
+        return out.loss, values
 
     def extra():
         return {"autoencoder": ae_blob, **({"condition_vocab": vocab.to_dict()} if vocab else {})}

@@ -44,6 +44,12 @@ Options of the coarse-to-fine model (docs/model.md, "Conditional generation"):
   ``forward`` takes them as ``coords`` (the house's own, in training) and
   :meth:`push` as each segment completes (decoded, when sampling). The
   projection starts at zero; off, the model is the paper's.
+* ``vertex_head`` (a weight, 0: none): an auxiliary linear head reads the
+  coarse output that predicts each segment and predicts that segment's
+  six endpoint bins (``geometry_bins`` classes each); in training its
+  cross-entropy, times the weight, is added to the loss (``forward``'s
+  ``vertex_bins``). Sampling does not read it: it only asks the coarse
+  stage to know where the segment it announces lies.
 
 Both expose the step API the sampler drives (:meth:`init_state`,
 :meth:`next_logits`, :meth:`push`), with and without a key/value cache.
@@ -70,6 +76,7 @@ IGNORE = -100
 class SequenceLoss:
     loss: torch.Tensor
     accuracy: float  # next-token accuracy over real targets
+    vertex_loss: float | None = None  # the vertex head's cross-entropy (unweighted), where it was asked for
 
 
 @dataclass
@@ -195,6 +202,11 @@ class CoarseToFineTransformer(nn.Module):
 
             self.geo = GeometryEmbedding(d, cfg.geometry_bins, cfg.geometry_frequencies)  # "now"
             self.geo_delayed = GeometryEmbedding(d, cfg.geometry_bins, cfg.geometry_frequencies)
+        self.vertex_weight = float(cfg.vertex_head)
+        if self.vertex_weight < 0:
+            raise ValueError(f"transformer.vertex_head is {cfg.vertex_head}: a weight, 0 (none) or more")
+        if self.vertex_weight:  # last again
+            self.vertex_head = nn.Linear(d, 6 * cfg.geometry_bins)
 
     def placed(self, emb: torch.Tensor, coords: torch.Tensor | None) -> torch.Tensor:
         """Token embeddings (..., 4, dim) of complete segments with their coordinates (..., 12) added: *now*
@@ -290,12 +302,16 @@ class CoarseToFineTransformer(nn.Module):
     # ------------------------------------------------------------------ training
 
     def forward(self, tokens: torch.Tensor, mask: torch.Tensor, condition: torch.Tensor | None = None,
-                coords: torch.Tensor | None = None) -> SequenceLoss:
+                coords: torch.Tensor | None = None, vertex_bins: torch.Tensor | None = None) -> SequenceLoss:
         """Cross-entropy of tokens (B, S, 4) with real segments ``mask`` (B, S)
         (each row's real segments first), end token included; ``condition``
         (B, A) int64 for a conditional model (None: every slot free);
         ``coords`` (B, S, 12) int64 (-1: none) for a ``geometry_input`` model
-        (:func:`~housewire_model.geometry.sequence_coords`)."""
+        (:func:`~housewire_model.geometry.sequence_coords`); ``vertex_bins``
+        (B, S, 6) int64 (-1: none, as markers and padding), each segment's
+        endpoint bins, for a ``vertex_head`` model: its weighted
+        cross-entropy is added to ``loss`` (None: the token loss alone, as
+        held-out losses are compared)."""
         B, S, _ = tokens.shape
         _check_length(S, self.cfg)
         d = self.cfg.dim
@@ -331,7 +347,18 @@ class CoarseToFineTransformer(nn.Module):
             idx = at[:, None] + torch.arange(W, device=emb.device)
             context = hist[rows[:, None], idx].reshape(len(rows), W * TOKENS_PER_SEGMENT, d)
         logits = self.fine_stage(groups[rows, at], context)  # (G, 4, vocab)
-        return _loss(logits, target[rows, at])
+        out = _loss(logits, target[rows, at])
+        if vertex_bins is None:
+            return out
+        if not self.vertex_weight:
+            raise ValueError("this transformer has no vertex head (transformer.vertex_head is 0)")
+        if vertex_bins.shape != (B, S, 6):
+            raise ValueError(f"vertex_bins of shape {tuple(vertex_bins.shape)}; the tokens need {(B, S, 6)}")
+        nb = self.cfg.geometry_bins
+        pred = self.vertex_head(prev[:, :S]).float().reshape(B, S, 6, nb)  # prev[:, s] predicts segment s
+        target_bins = vertex_bins.masked_fill(~mask[..., None] | (vertex_bins < 0), IGNORE)
+        aux = F.cross_entropy(pred.reshape(-1, nb), target_bins.reshape(-1), ignore_index=IGNORE)
+        return SequenceLoss(out.loss + self.vertex_weight * aux, out.accuracy, float(aux.detach()))
 
     # ------------------------------------------------------------------ sampling
 
@@ -426,9 +453,9 @@ class FlatTransformer(nn.Module):
 
     def __init__(self, cfg: TransformerConfig, codebook_size: int):
         super().__init__()
-        if cfg.room_tokens or cfg.conditional or cfg.geometry_input:
-            raise ValueError("the flat ablation takes no room-type tokens, no condition and no geometry input "
-                             "(coarse-to-fine only)")
+        if cfg.room_tokens or cfg.conditional or cfg.geometry_input or cfg.vertex_head:
+            raise ValueError("the flat ablation takes no room-type tokens, no condition, no geometry input and "
+                             "no vertex head (coarse-to-fine only)")
         self.cfg = cfg
         self.end = codebook_size
         self.vocab = codebook_size + 1
