@@ -1,17 +1,20 @@
 #!/usr/bin/env bash
 # Issue 30's ablation of the auxiliary vertex head (transformer.vertex_head), at equal steps: the small preset's
-# transformer from scratch, 500 steps, on the frozen autoencoder of checkpoints/synthetic-small.pt and the 2,170
+# transformer from scratch, STEPS steps, on the frozen autoencoder of checkpoints/synthetic-small.pt and the 2,170
 # training houses of `hwire synth-plans -n 2400 --seed 13` (the size table's data), four rows: the paper's model,
-# with the head, with the geometry input, with both. Each row: held-out loss (the token loss alone) on the first 128
-# test houses at steps 250 and 500, then 32 samples at temperature 1, seed 0, counted by benchmarks/faults.py and
-# benched against the 230 test houses at 2048 points. One thread each, two rows at a time.
+# with the head, with the geometry input, with both. Each row: held-out loss (the token loss alone) on the first
+# 128 test houses at half the steps and at the end, then N (32) samples at temperature 1, seed 0, counted by
+# benchmarks/faults.py and benched against the 230 test houses at 2048 points. One thread each, two rows at a time.
 #
 #   bash scripts/vertex_head_ablation.sh [OUT] [STEPS]      (default runs/vhead, 500)
+#   ONLY="paper head" N=64 bash scripts/vertex_head_ablation.sh runs/vhead-2000 2000   (some rows; N samples a row)
 set -euo pipefail
 HW=${HW:-.venv/bin/hwire}
 PY=${PY:-.venv/bin/python}
 OUT=${1:-runs/vhead}
 STEPS=${2:-500}
+ONLY=${ONLY:-}
+N=${N:-32}
 CKPT=checkpoints/synthetic-small.pt
 export OMP_NUM_THREADS=1 MKL_NUM_THREADS=1
 mkdir -p "$OUT"
@@ -48,21 +51,26 @@ with open(run / "heldout.tsv", "w") as f:
         h = heldout_loss(ck, data, "test", n=128)
         f.write("%s\t%.4f\t%.2f\n" % (ck.name, h.loss, 100 * h.accuracy))
 PYEOF
-  [ -f "$dir/samples/manifest.json" ] || nice -n 10 $HW sample --checkpoint "$dir" -n 32 --seed 0 -o "$dir/samples" -q
+  [ -f "$dir/samples/manifest.json" ] || nice -n 10 $HW sample --checkpoint "$dir" -n "$N" --seed 0 -o "$dir/samples" -q
   nice -n 10 $PY benchmarks/faults.py "$dir/samples" --json "$dir/faults.json" > "$dir/faults.txt"
   nice -n 10 $HW bench "$dir/samples" --reference "$OUT/dataset" --split test --points 2048 --metrics cd,cvp,kld \
     --json "$dir/bench.json" > "$dir/bench.txt"
 }
 
-i=0
+picked=()
 for row in "${ROWS[@]}"; do
+  name=${row%%|*}
+  if [ -z "$ONLY" ] || [[ " $ONLY " == *" $name "* ]]; then picked+=("$row"); fi
+done
+i=0
+for row in "${picked[@]}"; do
   IFS='|' read -r name sets <<<"$row"
   run_row "$name" "$sets" > "$OUT/$name.log" 2>&1 &
   i=$((i + 1))
   if (( i % 2 == 0 )); then wait; fi
 done
 wait
-for row in "${ROWS[@]}"; do
+for row in "${picked[@]}"; do
   name=${row%%|*}
   echo "== $name"; cat "$OUT/$name/heldout.tsv" "$OUT/$name/faults.txt" "$OUT/$name/bench.txt"
 done
