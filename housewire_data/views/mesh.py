@@ -82,7 +82,7 @@ def _planar(vertices: np.ndarray, ids: tuple[int, ...], tol: float = 1e-7) -> bo
     return bool(s[-1] <= tol * max(1.0, s[0]))
 
 
-def _vertical_faces(vertices: np.ndarray, open_edges: list[tuple[int, int]]) -> list[Ring]:
+def _vertical_faces(vertices: np.ndarray, open_edges: list[tuple[int, int]]) -> list[tuple[int, ...]]:
     """Faces in vertical planes that the open edges bound (a gable end: seen from above it is a line).
 
     The edges are grouped by the vertical plane through them (an edge that is
