@@ -9,14 +9,9 @@
 #
 #   bash scripts/size_sweep.sh [OUT] [BUDGET_SECONDS]      (default runs/size, 900: 15 minutes a row)
 set -euo pipefail
-HW=${HW:-.venv/bin/hwire}
-PY=${PY:-.venv/bin/python}
 OUT=${1:-runs/size}
 BUDGET=${2:-900}
-CKPT=checkpoints/synthetic-small.pt
-export OMP_NUM_THREADS=1 MKL_NUM_THREADS=1
-mkdir -p "$OUT"
-. "$(dirname "$0")/plans.sh"
+. "$(dirname "$0")/rows.sh"
 plans_dataset 2400 13 "$OUT/plans" "$OUT/dataset"
 
 # name | seconds a step on one thread (measured: `hwire train transformer --steps 12`, two at a time, this 2-core machine, 2026-12-22) | settings
@@ -30,49 +25,15 @@ ROWS=(
 )
 
 run_row() {
-  local name=$1 sps=$2 sets=$3 dir="$OUT/$1"
-  local steps snap args=()
+  local name sps sets steps
+  IFS='|' read -r name sps sets <<<"$1"
   steps=$(python3 -c "print(max(200, int($BUDGET / $sps)))")
-  snap=$(python3 -c "print(max(50, $steps // 6))")
-  for s in $sets; do args+=(--set "$s"); done
-  if [ -f "$dir/transformer/last.pt" ]; then  # a killed row goes on (a finished one trains nothing)
-    nice -n 10 $HW train transformer --data "$OUT/dataset" -o "$dir" --steps "$steps" --resume -q
-  else
-    nice -n 10 $HW train transformer --data "$OUT/dataset" -o "$dir" --config small --autoencoder "$CKPT" \
-      --steps "$steps" --set train_transformer.snapshot_every="$snap" "${args[@]}" -q
-  fi
-  nice -n 10 $PY - "$dir" "$OUT/dataset" <<'EOF'
-import csv, sys
-from pathlib import Path
-from housewire_model.heldout import heldout_loss
-run, data = Path(sys.argv[1]), Path(sys.argv[2])
-seconds = {}
-with open(run / "transformer" / "log.csv", newline="") as f:
-    for r in csv.DictReader(f):
-        if r.get("seconds"):
-            seconds[int(r["step"])] = float(r["seconds"])
-points = sorted(run.glob("transformer/snapshots/step-*.pt")) + [run / "transformer" / "last.pt"]
-rows = []
-for ck in points:
-    h = heldout_loss(ck, data, "test", n=128)
-    step = max(seconds) if ck.name == "last.pt" else int(ck.stem.split("-")[1])
-    sec = seconds[min(seconds, key=lambda s: abs(s - step))]  # its own row, else the nearest logged
-    rows.append((step, sec, h.loss, 100 * h.accuracy))
-with open(run / "table.tsv", "w") as f:
-    f.write("step\tseconds\tloss\taccuracy\n")
-    for r in sorted(set(rows)):
-        f.write("%d\t%.0f\t%.4f\t%.2f\n" % r)
-EOF
+  # shellcheck disable=SC2086  # the settings, one word each
+  train_row "$OUT/$name" "$OUT/dataset" "$steps" "$(python3 -c "print(max(50, $steps // 6))")" $sets
+  heldout_table "$OUT/$name" "$OUT/dataset"
 }
 
-i=0
-for row in "${ROWS[@]}"; do
-  IFS='|' read -r name sps sets <<<"$row"
-  run_row "$name" "$sps" "$sets" > "$OUT/$name.log" 2>&1 &
-  i=$((i + 1))
-  if (( i % 2 == 0 )); then wait; fi
-done
-wait
+two_at_a_time run_row "${ROWS[@]}"
 {
   printf "row\tsteps\tminutes\tloss\taccuracy\n"
   for row in "${ROWS[@]}"; do

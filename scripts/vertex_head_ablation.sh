@@ -9,16 +9,11 @@
 #   bash scripts/vertex_head_ablation.sh [OUT] [STEPS]      (default runs/vhead, 500)
 #   ONLY="paper head" N=64 bash scripts/vertex_head_ablation.sh runs/vhead-2000 2000   (some rows; N samples a row)
 set -euo pipefail
-HW=${HW:-.venv/bin/hwire}
-PY=${PY:-.venv/bin/python}
 OUT=${1:-runs/vhead}
 STEPS=${2:-500}
 ONLY=${ONLY:-}
 N=${N:-32}
-CKPT=checkpoints/synthetic-small.pt
-export OMP_NUM_THREADS=1 MKL_NUM_THREADS=1
-mkdir -p "$OUT"
-. "$(dirname "$0")/plans.sh"
+. "$(dirname "$0")/rows.sh"
 plans_dataset 2400 13 "$OUT/plans" "$OUT/dataset"
 
 # name | settings
@@ -30,27 +25,12 @@ ROWS=(
 )
 
 run_row() {
-  local name=$1 sets=$2 dir="$OUT/$1" args=()
-  for s in $sets; do args+=(--set "$s"); done
-  if [ -f "$dir/transformer/last.pt" ]; then  # a killed row goes on (a finished one trains nothing)
-    nice -n 10 $HW train transformer --data "$OUT/dataset" -o "$dir" --steps "$STEPS" --resume -q
-  else
-    nice -n 10 $HW train transformer --data "$OUT/dataset" -o "$dir" --config small --autoencoder "$CKPT" \
-      --steps "$STEPS" --set train_transformer.snapshot_every=$((STEPS / 2)) \
-      "${args[@]}" -q
-  fi
-  nice -n 10 $PY - "$dir" "$OUT/dataset" <<'PYEOF'
-import sys
-from pathlib import Path
-from housewire_model.heldout import heldout_loss
-run, data = Path(sys.argv[1]), Path(sys.argv[2])
-points = sorted(run.glob("transformer/snapshots/step-*.pt")) + [run / "transformer" / "last.pt"]
-with open(run / "heldout.tsv", "w") as f:
-    f.write("checkpoint\tloss\taccuracy\n")
-    for ck in points:
-        h = heldout_loss(ck, data, "test", n=128)
-        f.write("%s\t%.4f\t%.2f\n" % (ck.name, h.loss, 100 * h.accuracy))
-PYEOF
+  local name sets dir
+  IFS='|' read -r name sets <<<"$1"
+  dir="$OUT/$name"
+  # shellcheck disable=SC2086  # the settings, one word each
+  train_row "$dir" "$OUT/dataset" "$STEPS" $((STEPS / 2)) $sets
+  heldout_table "$dir" "$OUT/dataset"
   [ -f "$dir/samples/manifest.json" ] || nice -n 10 $HW sample --checkpoint "$dir" -n "$N" --seed 0 -o "$dir/samples" -q
   nice -n 10 $PY benchmarks/faults.py "$dir/samples" --json "$dir/faults.json" > "$dir/faults.txt"
   nice -n 10 $HW bench "$dir/samples" --reference "$OUT/dataset" --split test --points 2048 --metrics cd,cvp,kld \
@@ -59,18 +39,10 @@ PYEOF
 
 picked=()
 for row in "${ROWS[@]}"; do
-  name=${row%%|*}
-  if [ -z "$ONLY" ] || [[ " $ONLY " == *" $name "* ]]; then picked+=("$row"); fi
+  if [ -z "$ONLY" ] || [[ " $ONLY " == *" ${row%%|*} "* ]]; then picked+=("$row"); fi
 done
-i=0
-for row in "${picked[@]}"; do
-  IFS='|' read -r name sets <<<"$row"
-  run_row "$name" "$sets" > "$OUT/$name.log" 2>&1 &
-  i=$((i + 1))
-  if (( i % 2 == 0 )); then wait; fi
-done
-wait
+two_at_a_time run_row "${picked[@]}"
 for row in "${picked[@]}"; do
   name=${row%%|*}
-  echo "== $name"; cat "$OUT/$name/heldout.tsv" "$OUT/$name/faults.txt" "$OUT/$name/bench.txt"
+  echo "== $name"; cat "$OUT/$name/table.tsv" "$OUT/$name/faults.txt" "$OUT/$name/bench.txt"
 done
