@@ -120,7 +120,6 @@ def sequence_coords(tokens: torch.Tensor, bins: torch.Tensor, mask: torch.Tensor
         *now* (6) then *delayed* (6) per row of the token batch (markers
         inserted); -1 for markers, padding and what is not known yet.
     """
-
     B, L, _ = bins.shape
     pid = tokens.reshape(B, 2 * L, 2)
     pid = pid[..., 0] * (int(tokens.max()) + 1 if tokens.numel() else 1) + pid[..., 1]  # one id per code pair
@@ -131,7 +130,7 @@ def sequence_coords(tokens: torch.Tensor, bins: torch.Tensor, mask: torch.Tensor
     seg = torch.arange(2 * L, device=bins.device) // 2
     known = (first // 2 <= seg - lag) & valid
     now = src.masked_fill(~known[..., None], NONE).reshape(B, L, 6)
-    own = bins.masked_fill(~mask[..., None], NONE)
+    own = segment_bins(bins, mask)
     delayed = torch.cat([own.new_full((B, min(lag, L), 6), NONE), own[:, : max(L - lag, 0)]], dim=1)
     out = torch.cat([now, delayed.masked_fill(~mask[..., None], NONE)], dim=-1)
     return out if starts is None else _markers_inserted(out, mask, starts)
