@@ -6,8 +6,9 @@ faces :mod:`housewire_data.views.mesh` finds:
 * the **building**: the exterior prism's floor (``ground``) and wall quads
   (``wall``), the roof's faces seen from above (``roof``), the roof's vertical
   faces (``gable``: a gable end, which the mesh finds in its vertical plane,
-  as seen from above it has no area), and the underside of the overhang (``overhang``: the eave polygon
-  with the exterior's ceiling outline as its hole, facing down). Together they
+  as seen from above it has no area), and the underside of the overhang
+  (``overhang``: the eave polygon with the exterior's ceiling outline as its
+  hole, facing down). Together they
   bound the union of the exterior prism and the roof's volume.
 * each **room**: its prism's ``floor``, ``ceiling`` and ``wall`` faces.
 
