@@ -183,8 +183,11 @@ def train_transformer_cmd(data, out, model, config, overrides, steps, resume, de
     from housewire_data.format.errors import UsageError
     from housewire_model.train import finish_distributed, train_transformer
 
-    if (autoencoder is None) == (init is None):
-        raise UsageError("hwire train transformer: give --autoencoder CKPT or --init CKPT (one of them)")
+    if autoencoder is not None and init is not None:
+        raise UsageError("hwire train transformer: give --autoencoder CKPT or --init CKPT, not both")
+    if autoencoder is None and init is None and not (resume and (Path(out) / "transformer" / "last.pt").exists()):
+        raise UsageError("hwire train transformer: give --autoencoder CKPT or --init CKPT (a --resume of a run "
+                         "that has transformer/last.pt needs neither: its checkpoint carries its autoencoder)")
     cfg, out = _setup(config, overrides, out, resume, model, "transformer", conditional, init)
     result = train_transformer(data, out, cfg, autoencoder, resume=resume, device=device, progress=show_progress(quiet),
                                steps=steps, init=init)

@@ -20,9 +20,8 @@ train_row() {
   local dir=$1 data=$2 steps=$3 snap=$4 args=()
   shift 4
   for s in "$@"; do args+=(--set "$s"); done
-  if [ -f "$dir/transformer/last.pt" ]; then
-    # (the CLI asks for --autoencoder on a resume too; the run's own checkpoint carries the one it trains on)
-    nice -n 10 $HW train transformer --data "$data" -o "$dir" --steps "$steps" --resume --autoencoder "$CKPT" -q
+  if [ -f "$dir/transformer/last.pt" ]; then  # the run's own checkpoint carries the autoencoder it trains on
+    nice -n 10 $HW train transformer --data "$data" -o "$dir" --steps "$steps" --resume -q
   else
     nice -n 10 $HW train transformer --data "$data" -o "$dir" --config small --autoencoder "$CKPT" \
       --steps "$steps" --set train_transformer.snapshot_every="$snap" "${args[@]}" -q
@@ -33,6 +32,7 @@ heldout_table() {
   nice -n 10 $PY - "$1" "$2" <<'PYEOF'
 import csv, sys
 from pathlib import Path
+from housewire_model.checkpoint import load_checkpoint
 from housewire_model.heldout import heldout_loss
 run, data = Path(sys.argv[1]), Path(sys.argv[2])
 seconds = {}
@@ -40,11 +40,13 @@ with open(run / "transformer" / "log.csv", newline="") as f:
     for r in csv.DictReader(f):
         if r.get("seconds"):
             seconds[int(r["step"])] = float(r["seconds"])
-points = sorted(run.glob("transformer/snapshots/step-*.pt")) + [run / "transformer" / "last.pt"]
+snapshots = {int(p.stem.split("-")[1]): p for p in run.glob("transformer/snapshots/step-*.pt")}
+last = run / "transformer" / "last.pt"
+points = dict(snapshots)
+points.setdefault(int(load_checkpoint(last)["step"]), last)  # last.pt, unless a snapshot is the same step
 rows = []
-for ck in points:
+for step, ck in sorted(points.items()):
     h = heldout_loss(ck, data, "test", n=128)
-    step = max(seconds) if ck.name == "last.pt" else int(ck.stem.split("-")[1])
     sec = seconds[min(seconds, key=lambda s: abs(s - step))]  # its own row, else the nearest logged
     rows.append((step, sec, h.loss, 100 * h.accuracy))
 with open(run / "table.tsv", "w") as f:

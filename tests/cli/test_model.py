@@ -84,6 +84,17 @@ def test_train_stages_separately_and_resume(tiny_dataset, tmp_path):
               "--autoencoder", out / "autoencoder/last.pt"])
     assert r.exit_code == 0, r.output
     assert "step 3" in r.output
+    # a bare --resume: the run's checkpoint carries its autoencoder
+    r = _run(["train", "transformer", "--data", tiny_dataset, "-o", out, "--steps", "4", "-q", "--resume"])
+    assert r.exit_code == 0, r.output
+    assert "step 4" in r.output
+    # a new run needs one first stage, and only one
+    for extra, needle in (([], "--autoencoder CKPT or --init CKPT"), (["--resume"], "--autoencoder CKPT or --init CKPT"),
+                          (["--autoencoder", out / "autoencoder/last.pt", "--init", out / "transformer/last.pt"],
+                           "not both")):
+        r = _run(["train", "transformer", "--data", tiny_dataset, "-o", tmp_path / "new", "--steps", "1", "-q", *extra])
+        assert r.exit_code == 1 and needle in r.output and r.output.count("\n") == 1, r.output
+    assert not (tmp_path / "new" / "transformer").exists()
 
 
 def test_errors_are_one_line(tiny_dataset, tmp_path):
