@@ -46,6 +46,12 @@ __all__ = ["sample_cmd"]
 @click.option("--cap-rooms", is_flag=True,
               help="With a condition: never start a room of a class that already has the rooms asked for (its "
               "room-type token is masked).")
+@click.option("--inside", type=click.IntRange(min=0), default=0, show_default=True,
+              help="The constrained sampler (3dwire, meshgpt; a row of its own, not the model's score): a segment "
+              "whose new vertex lies outside the exterior's decoded box is drawn again, up to N times; houses are "
+              "drawn one at a time.")
+@click.option("--inside-tol", type=click.FloatRange(min=0.0), default=1.0, show_default=True,
+              help="With --inside: the bins a vertex may lie outside the box.")
 @click.option("--roof", type=click.Choice(["hip", "gable", "mansard", "mixed"]), default=None,
               help="planlift: the builder's roof style for every house (default hip, as build-dataset; mixed: drawn "
               "per house); a condition's roof wins where it names one.")
@@ -57,8 +63,8 @@ __all__ = ["sample_cmd"]
 @click.option("--dry-run", is_flag=True, help="Print the parsed condition(s) as JSON and exit (no checkpoint needed).")
 @click.option("--quiet", "-q", is_flag=True)
 def sample_cmd(checkpoint, count, out, temperature, top_k, top_p, seed, batch, device, max_segments, prefix, keep,
-               no_cache, overwrite, condition, condition_file, guidance, tries, cap_rooms, roof, plans, redraws, dry_run,
-               quiet):
+               no_cache, overwrite, condition, condition_file, guidance, tries, cap_rooms, inside, inside_tol, roof, plans,
+               redraws, dry_run, quiet):
     """Sample houses into OUT: published-layout files, a format v1 copy in
     OUT/v1, and OUT/manifest.json (read by ``hwire bench OUT``)."""
     from housewire_model.generate import sample_houses
@@ -69,6 +75,11 @@ def sample_cmd(checkpoint, count, out, temperature, top_k, top_p, seed, batch, d
     from housewire_model.planlift.samples import is_planlift_checkpoint
 
     if is_planlift_checkpoint(checkpoint):
+        if inside:
+            from housewire_data.format.errors import UsageError
+
+            raise UsageError("--inside is for 3dwire and meshgpt: planlift's rooms are inside their exterior by "
+                             "construction")
         _sample_planlift(checkpoint, count, out, temperature, top_k, top_p, seed, batch, device, max_segments, prefix,
                          no_cache, overwrite, conditions, guidance, tries, roof, plans, redraws, quiet)
         return
@@ -81,9 +92,13 @@ def sample_cmd(checkpoint, count, out, temperature, top_k, top_p, seed, batch, d
         r = sample_houses(checkpoint, count, out, temperature=temperature, top_k=top_k, seed=seed, batch=batch,
                           device=device, prefix=prefix, keep=keep, max_segments=max_segments, cache=not no_cache,
                           progress=show_progress(quiet), overwrite=overwrite, top_p=top_p, conditions=conditions,
-                          guidance=guidance, tries=tries, cap_rooms=cap_rooms)
+                          guidance=guidance, tries=tries, cap_rooms=cap_rooms, inside=inside, inside_tol=inside_tol)
     click.echo(f"wrote {r.written} houses to {out} in {r.seconds:.1f} s"
                + (f"; {len(r.invalid)} sequences decoded to no valid house (listed in {out}/manifest.json)" if r.invalid else ""))
+    if r.inside:
+        i = r.inside
+        click.echo(f"--inside: {i['redraws']} segments drawn again, {i['given_up']} kept outside after {i['tries']} "
+                   f"redraws, of {i['checked']} checked")
     if r.rejection:
         j = r.rejection
         kept = sum(h["obeys"] for h in j["per_house"])

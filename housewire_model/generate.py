@@ -44,6 +44,7 @@ class SampleReport:
     invalid: list[dict[str, Any]] = field(default_factory=list)
     seconds: float = 0.0
     rejection: dict[str, Any] | None = None  # with tries > 1: the manifest's "rejection"
+    inside: dict[str, Any] | None = None  # with inside > 0: the manifest's "inside"
 
 
 def unify_by_code(tokens: np.ndarray, bins: np.ndarray) -> np.ndarray:
@@ -188,9 +189,12 @@ def resolve_checkpoint(path: str | Path) -> Path:
 
 
 def _sampler(ck: dict[str, Any], device, temperature: float, top_k: int | None, top_p: float | None,
-             max_segments: int | None, pre, cache: bool, guidance: float = 1.0, cap_rooms: bool = False):
+             max_segments: int | None, pre, cache: bool, guidance: float = 1.0, cap_rooms: bool = False,
+             inside: tuple[int, float] | None = None):
     """``(model name, order, top_k, extra manifest keys, draw)``: ``draw(b, generator, condition)`` gives
-    ``b`` decoded houses and their sequences' segment counts (``condition`` (b, A) or None)."""
+    ``b`` decoded houses and their sequences' segment counts (``condition`` (b, A) or None). With
+    ``inside`` (the constrained sampler's rule) each of the ``b`` sequences is drawn alone, in turn, from the
+    one generator."""
     import torch
 
     from .geometry import DecodedGeometry
@@ -227,6 +231,19 @@ def _sampler(ck: dict[str, Any], device, temperature: float, top_k: int | None, 
         vocab = ConditionVocab.from_dict(ck["condition_vocab"])
         classes = torch.from_numpy(marker_classes(vocab.room_codes(), tf.markers))
 
+    rule = None
+    if inside is not None:
+        from .inside import InsideExterior
+
+        if getattr(tf, "geometry", False):
+            raise UsageError("--inside: this transformer reads its decoded coordinates (geometry_input), "
+                             "which the constrained sampler cannot take back; sample it without --inside")
+
+        def full_decode(tokens):
+            return ae.decode_tokens(tokens.to(device), torch.ones(tokens.shape[:2], dtype=torch.bool, device=device))
+
+        rule = InsideExterior(full_decode, tol=inside[1], tries=inside[0], marker_base=marker_base)
+
     def draw(b, g, condition=None):
         cond = None if condition is None else torch.from_numpy(condition).to(device)
         cap = None
@@ -235,11 +252,19 @@ def _sampler(ck: dict[str, Any], device, temperature: float, top_k: int | None, 
 
             cap = (torch.from_numpy(asked_rooms(condition, vocab)), classes)
         reader = DecodedGeometry(ae, tf.cfg.geometry_lag, marker_base, device) if getattr(tf, "geometry", False) else None
-        seqs = sample_tokens(tf, b, g, temperature, top_k, max_segments, prefix=pre, cache=cache, device=device,
-                             condition=cond, guidance=guidance, cap_rooms=cap, geometry=reader)
+        if inside is None:
+            seqs = sample_tokens(tf, b, g, temperature, top_k, max_segments, prefix=pre, cache=cache, device=device,
+                                 condition=cond, guidance=guidance, cap_rooms=cap, geometry=reader)
+        else:
+            seqs = [sample_tokens(tf, 1, g, temperature, top_k, max_segments, prefix=pre, cache=cache, device=device,
+                                  condition=None if cond is None else cond[i:i + 1], guidance=guidance,
+                                  cap_rooms=None if cap is None else (cap[0][i:i + 1], cap[1]), inside=rule)[0]
+                    for i in range(b)]
         return decode_sequences(ae, seqs, order, device, marker_base=marker_base), [len(s) for s in seqs]
 
     extra = {"guidance": guidance, **({"cap_rooms": True} if cap_rooms else {})} if tf.conditional else {}
+    if rule is not None:
+        extra["inside"] = rule
     return cfg.model, order, top_k, extra, draw
 
 
@@ -301,6 +326,8 @@ def sample_houses(
     guidance: float = 1.0,
     tries: int = 1,
     cap_rooms: bool = False,
+    inside: int = 0,
+    inside_tol: float = 1.0,
 ) -> SampleReport:
     """Sample ``n`` houses into ``out`` (see the module docstring).
 
@@ -326,6 +353,13 @@ def sample_houses(
     never starts a room of a class that already has the rooms its condition
     asks for (the marker is masked; recorded in the manifest): the model's
     houses, given that no asked class has too many rooms.
+
+    ``inside`` above 0 samples with the constrained sampler of
+    :mod:`.inside` (3dwire and meshgpt): a segment whose new vertex lies more
+    than ``inside_tol`` bins outside the exterior's decoded box is drawn again,
+    up to ``inside`` times. The manifest's ``inside`` records the rule and
+    what it did (segments drawn again, given up on, checked); the houses are
+    the sampler's, to be reported apart from the model's.
     """
     import time
 
@@ -357,8 +391,14 @@ def sample_houses(
         raise UsageError("--tries draws again until a house obeys its condition: give --condition or --condition-file")
     if cap_rooms and cond_dicts is None:
         raise UsageError("--cap-rooms caps the rooms a condition asks for: give --condition or --condition-file")
+    if inside < 0:
+        raise UsageError(f"--inside {inside}: give 0 (off) or the redraws a segment may take")
+    if inside and ck["kind"] == "segment":
+        raise UsageError("--inside is for 3dwire and meshgpt checkpoints (polygen draws its vertices first)")
+    if inside and inside_tol < 0:
+        raise UsageError(f"--inside-tol {inside_tol}: give 0 or more bins")
     model, order, top_k, extra, draw = _sampler(ck, device, temperature, top_k, top_p, max_segments, pre, cache,
-                                                guidance, cap_rooms)
+                                                guidance, cap_rooms, (inside, inside_tol) if inside else None)
     out = Path(out)
     _prepare_out(out, overwrite)
     houses: list[House] = []
@@ -394,6 +434,10 @@ def sample_houses(
             write_official_file(out / files[-1], d.house.vertices, d.house.lines)
             houses.append(d.house)
     bar.close()
+    if "inside" in extra:
+        rule = extra["inside"]
+        extra = {**extra, "inside": {"tries": rule.tries, "tol_bins": rule.tol, "overhang_bins": rule.overhang, "lag": rule.lag, "window": rule.window,
+                                     **rule.stats.to_dict()}}
     write_dataset(out / "v1", {SAMPLES_SPLIT: HouseSet.from_houses(houses, order)},
                   parameters={"checkpoint": str(checkpoint.resolve()), "seed": seed})
     manifest = SamplesManifest(
@@ -404,7 +448,7 @@ def sample_houses(
         **({"conditions": written_conditions} if cond_dicts is not None else {}),
     )
     write_samples_manifest(out, manifest)
-    return SampleReport(out, len(houses), invalid, time.perf_counter() - t0, extra.get("rejection"))
+    return SampleReport(out, len(houses), invalid, time.perf_counter() - t0, extra.get("rejection"), extra.get("inside"))
 
 
 def _draw_until_obeyed(draw, n: int, batch: int, seed: int, tries: int, cond_dicts: list, cond_values: np.ndarray,

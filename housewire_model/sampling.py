@@ -79,6 +79,7 @@ def sample_tokens(
     guidance: float = 1.0,
     cap_rooms: tuple[torch.Tensor, torch.Tensor] | None = None,
     geometry=None,
+    inside=None,
 ) -> list[np.ndarray]:
     """Sample ``batch`` token sequences.
 
@@ -108,6 +109,12 @@ def sample_tokens(
         For a ``geometry_input`` model (required there): reads each
         complete segment's coordinates (``start(batch)``, then
         ``read(segment (B, 4), live (B,)) -> (B, 12)``).
+    inside : InsideExterior, optional
+        The constrained sampler's rule (:mod:`~housewire_model.inside`; batch
+        1, not with ``geometry``): each complete segment is handed to it, and
+        the sequence is taken back to the segment it names and drawn again
+        from there (the model's states kept from each segment on, back to the
+        rule's horizon). A prefix is given: never taken back.
 
     Returns
     -------
@@ -153,17 +160,34 @@ def sample_tokens(
         for st in states:
             model.push(st, tok, cache=cache, coords=coords)
 
+    if inside is not None:
+        if batch != 1 or reads:
+            raise ValueError("the inside rule takes one sequence at a time (batch 1), of a model without "
+                             "geometry_input")
+        inside.start()
+    saved: dict[int, list] = {}  # with the rule: segment -> the states before it
+
+    def segment_done(seg):
+        """With the rule, after a segment's last token: the segment to draw again from, or None."""
+        if inside is None:
+            return None
+        return inside.segment(seg, torch.stack(state.tokens[-TOKENS_PER_SEGMENT:], 1)[0].cpu().numpy())
+
     markers = getattr(model, "markers", 0)
     base = end + 1
     n_pre = 0
     if prefix is not None and len(prefix):
         pre = torch.as_tensor(np.asarray(prefix, np.int64), device=device).reshape(-1)
         n_pre = len(pre)
-        for t in pre:
+        for i, t in enumerate(pre):
             if cache:  # a cached model may do its work for a position in next_logits: keep the protocol
                 for st in states:
                     model.next_logits(st, cache=True)
             push(t.expand(batch).clone())
+            if (i + 1) % TOKENS_PER_SEGMENT == 0:
+                segment_done(i // TOKENS_PER_SEGMENT)
+        if inside is not None:
+            inside.give()
     if cap_rooms is not None:
         if not markers:
             raise ValueError("cap_rooms needs a model with room-type tokens")
@@ -172,8 +196,14 @@ def sample_tokens(
     done = torch.zeros(batch, dtype=torch.bool, device=device)
     length = torch.full((batch,), max_segments, dtype=torch.long, device=device)
     first = state.tokens[-(n_pre % TOKENS_PER_SEGMENT)] if n_pre % TOKENS_PER_SEGMENT else None
-    for pos in range(n_pre, max_segments * TOKENS_PER_SEGMENT + 1):
+    pos = n_pre
+    while pos < max_segments * TOKENS_PER_SEGMENT + 1:
         seg, j = divmod(pos, TOKENS_PER_SEGMENT)
+        back = None
+        if inside is not None and j == 0:
+            horizon = inside.horizon()
+            saved = {k: v for k, v in saved.items() if k >= horizon}
+            saved[seg] = [st.copy() for st in states]
         logits = logits_of()
         if j == 0 and seg == max_segments:
             tok = torch.full((batch,), end, dtype=torch.long, device=device)
@@ -195,12 +225,23 @@ def sample_tokens(
                 tok = torch.where(first >= base, first, tok)
         if j == 0:
             first = tok
-            ended = (tok == end) & ~done
-            length[ended] = seg
-            done |= ended
-        if bool(done.all()):
+            back = inside.finish(seg) if inside is not None and bool(tok[0] == end) else None
+            if back is None:
+                ended = (tok == end) & ~done
+                length[ended] = seg
+                done |= ended
+        if back is None and bool(done.all()):
             break
-        push(tok.masked_fill(done | (tok == end), 0), ~done)
+        if back is None:
+            push(tok.masked_fill(done | (tok == end), 0), ~done)
+            if j == TOKENS_PER_SEGMENT - 1:
+                back = segment_done(seg)
+        if back is not None:  # draw again from segment `back`, in the states saved before it
+            states[:] = [st.copy() for st in saved[back]]
+            state = states[0]
+            pos = back * TOKENS_PER_SEGMENT
+            continue
+        pos += 1
     seqs = torch.stack(state.tokens, 1).reshape(batch, -1, TOKENS_PER_SEGMENT) if state.tokens else None
     out = []
     for b in range(batch):

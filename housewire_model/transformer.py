@@ -57,7 +57,7 @@ Both expose the step API the sampler drives (:meth:`init_state`,
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import torch
 import torch.nn.functional as F
@@ -94,6 +94,12 @@ class StepState:
     condition: torch.Tensor | None = None  # (B, A) the condition's values (remaining_counts models)
     coords: list[torch.Tensor] = field(default_factory=list)  # each (B, 12): a complete segment's coordinates (geometry_input)
     features: list[dict] = field(default_factory=list)  # each the state after a token (PlanLift's occupancy)
+
+    def copy(self) -> "StepState":
+        """A state to come back to: its lists copied, their tensors and the cache shared (a step replaces
+        them with new ones, never changes one in place; tested by drawing again from a copy)."""
+        return replace(self, tokens=list(self.tokens), gate_caches=list(self.gate_caches), group=list(self.group),
+                       window=list(self.window), coords=list(self.coords), features=list(self.features))
 
 
 def _gateloops(n: int, dim: int) -> nn.ModuleList:
