@@ -193,8 +193,9 @@ def _sampler(ck: dict[str, Any], device, temperature: float, top_k: int | None, 
              inside: tuple[int, float] | None = None):
     """``(model name, order, top_k, extra manifest keys, draw)``: ``draw(b, generator, condition)`` gives
     ``b`` decoded houses and their sequences' segment counts (``condition`` (b, A) or None). With
-    ``inside`` (the constrained sampler's rule) each of the ``b`` sequences is drawn alone, in turn, from the
-    one generator."""
+    ``inside`` ``(tries, tol)`` (the constrained sampler, :mod:`.inside`) each of the ``b`` sequences is drawn
+    alone, in turn, from the one generator, and the extra keys' ``"inside"`` is the rule itself (its ``stats``
+    grow as it draws)."""
     import torch
 
     from .geometry import DecodedGeometry
@@ -436,8 +437,8 @@ def sample_houses(
     bar.close()
     if "inside" in extra:
         rule = extra["inside"]
-        extra = {**extra, "inside": {"tries": rule.tries, "tol_bins": rule.tol, "overhang_bins": rule.overhang, "lag": rule.lag, "window": rule.window,
-                                     **rule.stats.to_dict()}}
+        extra = {**extra, "inside": {"tries": rule.tries, "tol_bins": rule.tol, "overhang_bins": rule.overhang,
+                                     "lag": rule.lag, "window": rule.window, **rule.stats.to_dict()}}
     write_dataset(out / "v1", {SAMPLES_SPLIT: HouseSet.from_houses(houses, order)},
                   parameters={"checkpoint": str(checkpoint.resolve()), "seed": seed})
     manifest = SamplesManifest(
@@ -448,7 +449,8 @@ def sample_houses(
         **({"conditions": written_conditions} if cond_dicts is not None else {}),
     )
     write_samples_manifest(out, manifest)
-    return SampleReport(out, len(houses), invalid, time.perf_counter() - t0, extra.get("rejection"), extra.get("inside"))
+    return SampleReport(out, len(houses), invalid, time.perf_counter() - t0, extra.get("rejection"),
+                        extra.get("inside"))
 
 
 def _draw_until_obeyed(draw, n: int, batch: int, seed: int, tries: int, cond_dicts: list, cond_values: np.ndarray,
