@@ -198,7 +198,6 @@ def _sampler(ck: dict[str, Any], device, temperature: float, top_k: int | None, 
     grow as it draws)."""
     import torch
 
-    from .geometry import DecodedGeometry
     from .sampling import default_top_k, sample_tokens
 
     order = ck.get("segment_order", "semantic")
@@ -236,8 +235,9 @@ def _sampler(ck: dict[str, Any], device, temperature: float, top_k: int | None, 
     if inside is not None:
         from .inside import InsideExterior
 
-        if getattr(tf, "geometry", False):
-            raise UsageError("--inside: this transformer reads its decoded coordinates (geometry_input), "
+        if tf.reads_coords:
+            raise UsageError("--inside: this transformer reads its decoded coordinates (geometry_input, "
+                             "footprint_input), "
                              "which the constrained sampler cannot take back; sample it without --inside")
 
         def full_decode(tokens):
@@ -252,7 +252,7 @@ def _sampler(ck: dict[str, Any], device, temperature: float, top_k: int | None, 
             from .conditioning import asked_rooms
 
             cap = (torch.from_numpy(asked_rooms(condition, vocab)), classes)
-        reader = DecodedGeometry(ae, tf.cfg.geometry_lag, marker_base, device) if getattr(tf, "geometry", False) else None
+        reader = _readers(tf, ae, marker_base, device)
         if inside is None:
             seqs = sample_tokens(tf, b, g, temperature, top_k, max_segments, prefix=pre, cache=cache, device=device,
                                  condition=cond, guidance=guidance, cap_rooms=cap, geometry=reader)
@@ -267,6 +267,25 @@ def _sampler(ck: dict[str, Any], device, temperature: float, top_k: int | None, 
     if rule is not None:
         extra["inside"] = rule
     return cfg.model, order, top_k, extra, draw
+
+
+def _readers(tf, ae, marker_base, device):
+    """The coordinate readers a transformer's sampler needs (None: it reads none)."""
+    import torch
+
+    from .footprint import DecodedFootprint
+    from .geometry import DecodedGeometry
+
+    readers = []
+    if getattr(tf, "geometry", False):
+        readers.append(DecodedGeometry(ae, tf.cfg.geometry_lag, marker_base, device))
+    if getattr(tf, "footprint", False):
+        def decode(tokens):
+            tokens = tokens.to(device)
+            return ae.decode_tokens(tokens, torch.ones(tokens.shape[:2], dtype=torch.bool, device=device))
+
+        readers.append(DecodedFootprint(decode, marker_base))
+    return readers or None
 
 
 def _conditions(ck: dict[str, Any], conditions, n: int):

@@ -73,7 +73,7 @@ def heldout_loss(checkpoint: str | Path, dataset: str | Path, split: str = "test
     from .checkpoint import build_models, load_checkpoint
     from .conditioning import ConditionVocab, house_values
     from .data import collate
-    from .geometry import sequence_coords
+    from .geometry import training_coords
     from .roomtokens import insert_markers
     from .train import _training_set
 
@@ -91,9 +91,8 @@ def heldout_loss(checkpoint: str | Path, dataset: str | Path, split: str = "test
                   for i in range(s, min(count, s + batch))]
             b = collate(hs, ae.cfg.n_bins, room_tokens=markers).to(device)
             tokens, mask = ae.tokens(b), b.mask
-            extra = ({"coords": sequence_coords(tokens, b.bins, mask, tf.cfg.geometry_lag,
-                                                 b.room_start if markers else None)}
-                     if getattr(tf, "geometry", False) else {})  # each house's own, as in training
+            coords = training_coords(tf.cfg, ae, tokens, b.bins, mask, b.room_start if markers else None)
+            extra = {} if coords is None else {"coords": coords}  # as in training
             if markers:
                 tokens, mask = insert_markers(tokens, mask, b.room_start, tf.marker_base)
             cond = None if vocab is None else torch.from_numpy(house_values(hs, vocab)).to(device)

@@ -105,10 +105,14 @@ def sample_tokens(
         each marker counts for (:func:`~housewire_model.conditioning.asked_rooms`,
         :func:`~housewire_model.conditioning.marker_classes`): markers that
         would exceed an asked count are never drawn.
-    geometry : DecodedGeometry, optional
-        For a ``geometry_input`` model (required there): reads each
+    geometry : reader or list of readers, optional
+        For a model that reads coordinates (required there): each reads a
         complete segment's coordinates (``start(batch)``, then
-        ``read(segment (B, 4), live (B,)) -> (B, 12)``).
+        ``read(segment (B, 4), live (B,)) -> (B, K)``), joined in order:
+        :class:`~housewire_model.geometry.DecodedGeometry` for
+        ``geometry_input`` (12), then
+        :class:`~housewire_model.footprint.DecodedFootprint` for
+        ``footprint_input`` (6).
     inside : InsideExterior, optional
         The constrained sampler's rule (:mod:`~housewire_model.inside`; batch
         1, not with ``geometry``): each complete segment is handed to it, and
@@ -142,12 +146,14 @@ def sample_tokens(
         out = [model.next_logits(st, cache=cache).float() for st in states]
         return out[0] if len(out) == 1 else out[1] + guidance * (out[0] - out[1])
 
-    reads = bool(getattr(model, "geometry", False))
+    reads = bool(getattr(model, "reads_coords", False))
+    readers = [] if geometry is None else list(geometry) if isinstance(geometry, (list, tuple)) else [geometry]
     if reads:
-        if geometry is None:
+        if not readers:
             raise ValueError("this transformer reads its vertices' coordinates: sample it with a geometry reader "
-                             "(housewire_model.geometry.DecodedGeometry)")
-        geometry.start(batch)
+                             "(housewire_model.geometry.DecodedGeometry, housewire_model.footprint.DecodedFootprint)")
+        for r in readers:
+            r.start(batch)
 
     def push(tok, live=None):
         if not reads:
@@ -156,7 +162,8 @@ def sample_tokens(
             return
         coords = None
         if len(state.tokens) % TOKENS_PER_SEGMENT == TOKENS_PER_SEGMENT - 1:
-            coords = geometry.read(torch.stack([*state.tokens[-(TOKENS_PER_SEGMENT - 1):], tok], 1), live)
+            segment = torch.stack([*state.tokens[-(TOKENS_PER_SEGMENT - 1):], tok], 1)
+            coords = torch.cat([r.read(segment, live) for r in readers], dim=1)
         for st in states:
             model.push(st, tok, cache=cache, coords=coords)
 

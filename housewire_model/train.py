@@ -269,7 +269,7 @@ def _transformer_model(cfg: ModelConfig, state, loader, device, autoencoder) -> 
     import torch
 
     from .conditioning import ConditionVocab, default_vocab, drop_condition, house_values
-    from .geometry import segment_bins, sequence_coords
+    from .geometry import segment_bins, training_coords
     from .roomtokens import insert_markers
     from .transformer import build_transformer
 
@@ -290,17 +290,17 @@ def _transformer_model(cfg: ModelConfig, state, loader, device, autoencoder) -> 
     elif init is not None:
         _extend_from(model, init)
 
-    if (tc.geometry_input or tc.vertex_head) and tc.geometry_bins != ae.cfg.n_bins:
+    if (tc.geometry_input or tc.vertex_head or tc.footprint_input) and tc.geometry_bins != ae.cfg.n_bins:
         raise UsageError(f"transformer.geometry_bins is {tc.geometry_bins}; the autoencoder quantizes to "
                          f"{ae.cfg.n_bins} bins (autoencoder.n_bins)")
 
     def step_fn(m, step):
         batch = loader.batch(step).to(device)
         tokens, mask = ae.tokens(batch), batch.mask
-        # the house's own quantized coordinates, aligned with the tokens (markers read none)
-        extra = {"coords": sequence_coords(tokens, batch.bins, mask, tc.geometry_lag,
-                                         batch.room_start if tc.room_tokens else None)} \
-            if tc.geometry_input else {}
+        # the house's own quantized coordinates and the exterior's decoded box, aligned with the tokens
+        # (markers read none)
+        coords = training_coords(tc, ae, tokens, batch.bins, mask, batch.room_start if tc.room_tokens else None)
+        extra = {} if coords is None else {"coords": coords}
         if tc.vertex_head:  # the vertex head's targets: each segment's own endpoint bins, aligned as the coords
             extra["vertex_bins"] = segment_bins(batch.bins, mask, batch.room_start if tc.room_tokens else None)
         if tc.room_tokens:

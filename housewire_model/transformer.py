@@ -44,6 +44,10 @@ Options of the coarse-to-fine model (docs/model.md, "Conditional generation"):
   ``forward`` takes them as ``coords`` (the house's own, in training) and
   :meth:`push` as each segment completes (decoded, when sampling). The
   projection starts at zero; off, the model is the paper's.
+* ``footprint_input``: the tokens of each code segment after the exterior
+  also read the exterior's decoded bounding box
+  (:mod:`~housewire_model.footprint`), the same way (its own projection,
+  zero at first), after the geometry input's coordinates in ``coords``.
 * ``vertex_head`` (a weight, 0: none): an auxiliary linear head reads the
   coarse output that predicts each segment and predicts that segment's
   six endpoint bins (``geometry_bins`` classes each); in training its
@@ -92,7 +96,7 @@ class StepState:
     window: list[torch.Tensor] = field(default_factory=list)  # embeddings (B, 4, dim) of the last complete segments
     prefix: torch.Tensor | None = None  # (B, P, dim) the condition's embeddings (conditional models)
     condition: torch.Tensor | None = None  # (B, A) the condition's values (remaining_counts models)
-    coords: list[torch.Tensor] = field(default_factory=list)  # each (B, 12): a complete segment's coordinates (geometry_input)
+    coords: list[torch.Tensor] = field(default_factory=list)  # each (B, coord_width): a complete segment's coordinates
     features: list[dict] = field(default_factory=list)  # each the state after a token (PlanLift's occupancy)
 
     def copy(self) -> "StepState":
@@ -213,17 +217,37 @@ class CoarseToFineTransformer(nn.Module):
             raise ValueError(f"transformer.vertex_head is {cfg.vertex_head}: a weight, 0 (none) or more")
         if self.vertex_weight:  # last again
             self.vertex_head = nn.Linear(d, 6 * cfg.geometry_bins)
+        self.footprint = bool(cfg.footprint_input)
+        if self.footprint:  # last again
+            from .geometry import GeometryEmbedding
+
+            self.foot = GeometryEmbedding(d, cfg.geometry_bins, cfg.geometry_frequencies)
+
+    @property
+    def reads_coords(self) -> bool:
+        """Whether complete segments read coordinates (``geometry_input`` or ``footprint_input``)."""
+        return self.geometry or self.footprint
+
+    @property
+    def coord_width(self) -> int:
+        """Columns of a segment's coordinates: 12 for the geometry input, then 6 for the exterior's box."""
+        return 12 * self.geometry + 6 * self.footprint
 
     def placed(self, emb: torch.Tensor, coords: torch.Tensor | None) -> torch.Tensor:
-        """Token embeddings (..., 4, dim) of complete segments with their coordinates (..., 12) added: *now*
-        and *delayed* (:func:`~housewire_model.geometry.sequence_coords`), each by its own projection
-        (``geometry_input``; unchanged without it)."""
-        if not self.geometry:
+        """Token embeddings (..., 4, dim) of complete segments with their coordinates (..., ``coord_width``)
+        added, each set by its own projection: *now* and *delayed*
+        (:func:`~housewire_model.geometry.sequence_coords`, ``geometry_input``), then the exterior's box
+        (:func:`~housewire_model.footprint.footprint_coords`, ``footprint_input``); unchanged without them."""
+        if not self.reads_coords:
             return emb
-        if coords is None:
-            raise ValueError("this transformer reads its vertices' coordinates (transformer.geometry_input): "
-                             "give coords")
-        return emb + self.geo(coords[..., :6]) + self.geo_delayed(coords[..., 6:])
+        if coords is None or coords.shape[-1] != self.coord_width:
+            raise ValueError(f"this transformer reads {self.coord_width} coordinates a segment "
+                             "(transformer.geometry_input, footprint_input): give coords")
+        if self.geometry:
+            emb = emb + self.geo(coords[..., :6]) + self.geo_delayed(coords[..., 6:12])
+        if self.footprint:
+            emb = emb + self.foot(coords[..., -6:])
+        return emb
 
     # ------------------------------------------------------------------ stages
 
@@ -321,8 +345,9 @@ class CoarseToFineTransformer(nn.Module):
         B, S, _ = tokens.shape
         _check_length(S, self.cfg)
         d = self.cfg.dim
-        if coords is not None and not self.geometry:
-            raise ValueError("this transformer reads no coordinates (transformer.geometry_input is off)")
+        if coords is not None and not self.reads_coords:
+            raise ValueError("this transformer reads no coordinates (transformer.geometry_input and "
+                             "footprint_input are off)")
         tok = tokens.masked_fill(~mask[..., None], 0)
         plain = self.embed.segments(tok)  # (B, S, 4, d): what the fine stage's own group reads
         emb = self.placed(plain, None if coords is None else coords.masked_fill(~mask[..., None], -1))
@@ -395,7 +420,7 @@ class CoarseToFineTransformer(nn.Module):
             window = []
             if S:
                 seq = torch.stack(state.tokens[: S * TOKENS_PER_SEGMENT], 1).reshape(B, S, TOKENS_PER_SEGMENT)
-                emb = self.placed(self.embed.segments(seq), torch.stack(state.coords, 1) if self.geometry else None)
+                emb = self.placed(self.embed.segments(seq), torch.stack(state.coords, 1) if self.reads_coords else None)
                 extra = self._left_embedding(seq[:, :, 0], state.condition) if self.counts_left else None
                 prev = self.coarse_stage(emb, state.prefix, extra)[:, -1]
                 window = list(emb[:, max(0, S - self.window):].unbind(1)) if self.window else []
@@ -427,7 +452,7 @@ class CoarseToFineTransformer(nn.Module):
         """
         j = len(state.tokens) % TOKENS_PER_SEGMENT
         state.tokens.append(token)
-        if self.geometry and j == TOKENS_PER_SEGMENT - 1:
+        if self.reads_coords and j == TOKENS_PER_SEGMENT - 1:
             if coords is None:
                 raise ValueError("this transformer reads its vertices' coordinates: push a segment's last token "
                                  "with its coords")
@@ -456,10 +481,12 @@ class FlatTransformer(nn.Module):
     markers = 0  # no room-type tokens
     conditional = False
     geometry = False
+    footprint = False
+    reads_coords = False
 
     def __init__(self, cfg: TransformerConfig, codebook_size: int):
         super().__init__()
-        if cfg.room_tokens or cfg.conditional or cfg.geometry_input or cfg.vertex_head:
+        if cfg.room_tokens or cfg.conditional or cfg.geometry_input or cfg.vertex_head or cfg.footprint_input:
             raise ValueError("the flat ablation takes no room-type tokens, no condition, no geometry input and "
                              "no vertex head (coarse-to-fine only)")
         self.cfg = cfg

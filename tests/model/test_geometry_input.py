@@ -184,7 +184,7 @@ def test_the_switch_off_and_a_fresh_projection_are_the_papers_model():
         assert not torch.equal(trained(tokens, mask, coords=coords).loss, base)
     with pytest.raises(ValueError, match="coordinates"):
         fresh(tokens, mask)
-    with pytest.raises(ValueError, match="geometry_input is off"):
+    with pytest.raises(ValueError, match="reads no coordinates"):
         off(tokens, mask, coords=coords)
 
 
