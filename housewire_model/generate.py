@@ -191,8 +191,9 @@ def resolve_checkpoint(path: str | Path) -> Path:
 def _sampler(ck: dict[str, Any], device, temperature: float, top_k: int | None, top_p: float | None,
              max_segments: int | None, pre, cache: bool, guidance: float = 1.0, cap_rooms: bool = False,
              inside: tuple[int, float] | None = None):
-    """``(model name, order, top_k, extra manifest keys, draw)``: ``draw(b, generator, condition)`` gives
-    ``b`` decoded houses and their sequences' segment counts (``condition`` (b, A) or None). With
+    """``(model name, order, top_k, extra manifest keys, draw)``: ``draw(b, generator, condition, tick)`` gives
+    ``b`` decoded houses and their sequences' segment counts (``condition`` (b, A) or None; ``tick()``, if
+    given, is called once a house as each is drawn). With
     ``inside`` ``(tries, tol)`` (the constrained sampler, :mod:`.inside`) each of the ``b`` sequences is drawn
     alone, in turn, from the one generator, and the extra keys' ``"inside"`` is the rule itself (its ``stats``
     grow as it draws)."""
@@ -211,8 +212,10 @@ def _sampler(ck: dict[str, Any], device, temperature: float, top_k: int | None, 
         cfg, vm, sm = build_polygen(ck, device)
         top_p = cfg.polygen.top_p if top_p is None else top_p
 
-        def draw_polygen(b, g, condition=None):
+        def draw_polygen(b, g, condition=None, tick=None):
             rows = sample_wireframes(vm, sm, b, g, temperature, top_p, cache, device)
+            for _ in range(b if tick else 0):
+                tick()
             return [segments_to_house(c, order) for _, _, c in rows], [len(s) // 2 for _, s, _ in rows]
 
         return cfg.model, order, None, {"top_p": top_p}, draw_polygen
@@ -245,7 +248,7 @@ def _sampler(ck: dict[str, Any], device, temperature: float, top_k: int | None, 
 
         rule = InsideExterior(full_decode, tol=inside[1], tries=inside[0], marker_base=marker_base)
 
-    def draw(b, g, condition=None):
+    def draw(b, g, condition=None, tick=None):
         cond = None if condition is None else torch.from_numpy(condition).to(device)
         cap = None
         if cap_rooms and condition is not None:
@@ -256,11 +259,17 @@ def _sampler(ck: dict[str, Any], device, temperature: float, top_k: int | None, 
         if inside is None:
             seqs = sample_tokens(tf, b, g, temperature, top_k, max_segments, prefix=pre, cache=cache, device=device,
                                  condition=cond, guidance=guidance, cap_rooms=cap, geometry=reader)
-        else:
-            seqs = [sample_tokens(tf, 1, g, temperature, top_k, max_segments, prefix=pre, cache=cache, device=device,
-                                  condition=None if cond is None else cond[i:i + 1], guidance=guidance,
-                                  cap_rooms=None if cap is None else (cap[0][i:i + 1], cap[1]), inside=rule)[0]
-                    for i in range(b)]
+            for _ in range(b if tick else 0):
+                tick()
+        else:  # one house at a time: the bar moves with each
+            seqs = []
+            for i in range(b):
+                seqs += sample_tokens(tf, 1, g, temperature, top_k, max_segments, prefix=pre, cache=cache,
+                                      device=device, condition=None if cond is None else cond[i:i + 1],
+                                      guidance=guidance, cap_rooms=None if cap is None else (cap[0][i:i + 1], cap[1]),
+                                      inside=rule)
+                if tick:
+                    tick()
         return decode_sequences(ae, seqs, order, device, marker_base=marker_base), [len(s) for s in seqs]
 
     extra = {"guidance": guidance, **({"cap_rooms": True} if cap_rooms else {})} if tf.conditional else {}
@@ -437,10 +446,10 @@ def sample_houses(
             b = min(batch, n - len(outcomes))
             g = torch.Generator(device=device).manual_seed(int(np.random.SeedSequence([seed, k]).generate_state(1)[0]))
             first = len(outcomes)
-            decoded, lengths = draw(b, g, None if cond_values is None else cond_values[first: first + b])
+            decoded, lengths = draw(b, g, None if cond_values is None else cond_values[first: first + b],
+                                    lambda: bar.update(1))
             for i, d in enumerate(decoded):
                 outcomes[first + i] = (d, k, i, int(lengths[i]))
-                bar.update(1)
             k += 1
     for index in range(n):
         d, k, i, length = outcomes[index]

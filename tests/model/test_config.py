@@ -21,6 +21,7 @@ def test_presets_and_round_trip():
         assert cfg.autoencoder.commitment_weight == 1.0  # 0 collapses the codebook
         # issue 30's additions are off in every preset: the paper's model, and the shipped checkpoints' keys
         assert not cfg.transformer.geometry_input and cfg.transformer.vertex_head == 0.0
+        assert not cfg.transformer.footprint_input
         again = ModelConfig.from_dict(cfg.to_dict())
         assert again.to_dict() == cfg.to_dict() and again == cfg
 
