@@ -32,8 +32,7 @@ import numpy as np
 import torch
 from torch import nn
 
-__all__ = ["fourier_features", "sequence_coords", "segment_bins", "training_coords", "DecodedGeometry",
-           "GeometryEmbedding"]
+__all__ = ["fourier_features", "sequence_coords", "segment_bins", "DecodedGeometry", "GeometryEmbedding"]
 
 #: A row without coordinates (a room-type marker, padding).
 NONE = -1
@@ -170,39 +169,6 @@ def segment_bins(bins: torch.Tensor, mask: torch.Tensor, starts: torch.Tensor | 
     """
     out = bins.masked_fill(~mask[..., None], NONE)
     return out if starts is None else _markers_inserted(out, mask, starts)
-
-
-def training_coords(cfg, ae, tokens: torch.Tensor, bins: torch.Tensor, mask: torch.Tensor,
-                    starts: torch.Tensor | None = None) -> torch.Tensor | None:
-    """What a transformer of config ``cfg`` reads in training, aligned with its token batch: the geometry
-    input's coordinates (:func:`sequence_coords`, the house's own), then the exterior's decoded box
-    (:func:`~housewire_model.footprint.footprint_coords`); None when it reads none.
-
-    Parameters
-    ----------
-    cfg : TransformerConfig
-    ae : SegmentAutoencoder
-        Decodes the exterior's box (``footprint_input``).
-    tokens, bins, mask : (B, L, 4), (B, L, 6), (B, L)
-        Code segments, the houses' own bins, real segments.
-    starts : (B, L) int64, optional
-        For a model with room-type tokens (``SegmentBatch.room_start``).
-
-    Returns
-    -------
-    (B, S, K) int64 or None
-    """
-    parts = []
-    if cfg.geometry_input:
-        parts.append(sequence_coords(tokens, bins, mask, cfg.geometry_lag, starts))
-    if cfg.footprint_input:
-        from .footprint import footprint_coords
-
-        def decode(t):
-            return ae.decode_tokens(t, torch.ones(t.shape[:2], dtype=torch.bool, device=t.device))
-
-        parts.append(footprint_coords(tokens, mask, decode, starts))
-    return torch.cat(parts, dim=-1) if parts else None
 
 
 class DecodedGeometry:

@@ -73,7 +73,7 @@ def heldout_loss(checkpoint: str | Path, dataset: str | Path, split: str = "test
     from .checkpoint import build_models, load_checkpoint
     from .conditioning import ConditionVocab, house_values
     from .data import collate
-    from .geometry import training_coords
+    from .coords import training_coords
     from .roomtokens import insert_markers
     from .train import _training_set
 

@@ -269,7 +269,8 @@ def _transformer_model(cfg: ModelConfig, state, loader, device, autoencoder) -> 
     import torch
 
     from .conditioning import ConditionVocab, default_vocab, drop_condition, house_values
-    from .geometry import segment_bins, training_coords
+    from .coords import training_coords
+    from .geometry import segment_bins
     from .roomtokens import insert_markers
     from .transformer import build_transformer
 

@@ -21,7 +21,7 @@ from housewire_model.autoencoder import SegmentAutoencoder
 from housewire_model.config import preset
 from housewire_model.data import collate
 from housewire_model.footprint import DecodedFootprint, exterior_length, footprint_coords
-from housewire_model.geometry import training_coords
+from housewire_model.coords import training_coords
 from housewire_model.roomtokens import insert_markers
 from housewire_model.sampling import sample_tokens
 from housewire_model.transformer import TOKENS_PER_SEGMENT, build_transformer
