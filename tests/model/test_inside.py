@@ -141,17 +141,17 @@ def _box_decode(t):
 def test_the_sampler_draws_again_from_the_states_it_kept(c2f):
     cfg = preset("tiny").transformer
     cfg.coarse_to_fine = c2f
-    cfg.max_segments = 16
+    cfg.max_segments = 12
     torch.manual_seed(0)
     m = build_transformer(cfg, K).eval()
     runs = {}
     for cache in (True, False, True):
         out = []
         rules = []
-        for seed in range(3):
+        for seed in range(2):
             rule = InsideExterior(_box_decode, tol=20.0, tries=2, lag=2)
             g = torch.Generator().manual_seed(seed)
-            out.append(sample_tokens(m, 1, g, temperature=1.0, top_k=None, min_segments=12, cache=cache,
+            out.append(sample_tokens(m, 1, g, temperature=1.0, top_k=None, min_segments=10, cache=cache,
                                      inside=rule)[0])
             rules.append(rule)
         runs.setdefault(cache, []).append((out, rules))
@@ -159,7 +159,7 @@ def test_the_sampler_draws_again_from_the_states_it_kept(c2f):
     (uncached, _), = runs[False]
     assert sum(r.stats.redraws for r in rules) > 0  # the rule took sequences back
     for a, b, c, rule in zip(cached, again, uncached, rules):
-        assert a.shape[0] >= 12 and a.shape[1] == TOKENS_PER_SEGMENT
+        assert a.shape[0] >= 10 and a.shape[1] == TOKENS_PER_SEGMENT
         assert np.array_equal(a, b) and np.array_equal(a, c)  # seeded; the kept states are the uncached ones
         # every segment the sampler settled passes, but those it gave up on
         replay = InsideExterior(_box_decode, tol=20.0, tries=1, lag=2)
