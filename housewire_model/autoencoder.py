@@ -107,6 +107,13 @@ class SegmentAutoencoder(nn.Module):
         codes = self.quantizer.codes_from_indices(idx) * mask[..., None, None]
         return self.decode(codes, mask).argmax(-1)
 
+    @torch.no_grad()
+    def decode_all(self, tokens: torch.Tensor) -> torch.Tensor:
+        """:meth:`decode_tokens` of tokens (B, L, 2Q) that are all real segments (no padding), moved to the
+        autoencoder's device: bins (B, L, 6) int64 there."""
+        tokens = tokens.to(next(self.parameters()).device)
+        return self.decode_tokens(tokens, torch.ones(tokens.shape[:2], dtype=torch.bool, device=tokens.device))
+
 
 class ReconstructionTally:
     """Reconstruction over any number of batches: exact-bin accuracy

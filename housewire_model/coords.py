@@ -38,8 +38,5 @@ def training_coords(cfg, ae, tokens: torch.Tensor, bins: torch.Tensor, mask: tor
     if cfg.geometry_input:
         parts.append(sequence_coords(tokens, bins, mask, cfg.geometry_lag, starts))
     if cfg.footprint_input:
-        def decode(t):
-            return ae.decode_tokens(t, torch.ones(t.shape[:2], dtype=torch.bool, device=t.device))
-
-        parts.append(footprint_coords(tokens, mask, decode, starts))
+        parts.append(footprint_coords(tokens, mask, ae.decode_all, starts))
     return torch.cat(parts, dim=-1) if parts else None

@@ -11,7 +11,7 @@ one without it) and added to the segment's token embeddings, as the geometry inp
   next one that shares a code pair with one before it; the first code segment that shares none begins the
   rest of the house (in the semantic order a component is contiguous and each of its segments touches an
   earlier one). That segment and every one after it read the box; the exterior's own read none (-1).
-- **The box** is the exterior's code segments decoded alone (``ae.decode_tokens`` on them, no segment after
+- **The box** is the exterior's code segments decoded alone (``ae.decode_all`` on them, no segment after
   them): what the sampler can decode when the first segment after the exterior is drawn. Training decodes
   the same tokens the same way, so for the same sequence training and sampling read the same box exactly
   (tested).
@@ -24,7 +24,7 @@ from typing import Callable
 import numpy as np
 import torch
 
-from .geometry import NONE, _markers_inserted
+from .geometry import NONE, _markers_inserted, _pairs
 
 __all__ = ["exterior_length", "decoded_box", "footprint_coords", "DecodedFootprint"]
 
@@ -48,7 +48,7 @@ def exterior_length(codes: np.ndarray) -> int | None:
     codes = np.asarray(codes, np.int64).reshape(-1, 4)
     seen: set[tuple[int, int]] = set()
     for c, seg in enumerate(codes):
-        pairs = {(int(seg[0]), int(seg[1])), (int(seg[2]), int(seg[3]))}
+        pairs = set(_pairs(seg))
         if c and not pairs & seen:
             return c
         seen |= pairs
@@ -63,8 +63,7 @@ def decoded_box(decode: Callable, codes: np.ndarray | torch.Tensor) -> torch.Ten
     (6,) int64
         ``(lo_x, lo_y, lo_z, hi_x, hi_y, hi_z)``.
     """
-    tokens = torch.as_tensor(np.asarray(codes, np.int64) if not torch.is_tensor(codes) else codes,
-                             dtype=torch.long)[None]
+    tokens = torch.as_tensor(codes, dtype=torch.long)[None]
     xyz = decode(tokens)[0].reshape(-1, 3).cpu()
     return torch.cat([xyz.min(0).values, xyz.max(0).values]).long()
 
@@ -79,7 +78,7 @@ def footprint_coords(tokens: torch.Tensor, mask: torch.Tensor, decode: Callable,
         Code segments (before any marker is inserted).
     mask : (B, L) bool
     decode : callable
-        ``decode(tokens (1, E, 4)) -> (1, E, 6)`` bins (the autoencoder's ``decode_tokens`` with a full mask).
+        ``decode(tokens (1, E, 4)) -> (1, E, 6)`` bins (the autoencoder's ``decode_all``).
     starts : (B, L) int64, optional
         The marker before each segment (``SegmentBatch.room_start``), for a model with room-type tokens:
         marker rows (-1) are inserted as :func:`~housewire_model.roomtokens.insert_markers` does.
@@ -129,7 +128,7 @@ class DecodedFootprint:
         for b in range(len(seg)):
             if not alive[b] or (self.marker_base is not None and seg[b, 0] >= self.marker_base):
                 continue
-            pairs = {(int(seg[b, 0]), int(seg[b, 1])), (int(seg[b, 2]), int(seg[b, 3]))}
+            pairs = set(_pairs(seg[b]))
             if self.box[b] is None and self.codes[b] and not pairs & self.seen[b]:
                 self.box[b] = decoded_box(self.decode, np.stack(self.codes[b]))
             self.codes[b].append(seg[b])

@@ -102,9 +102,7 @@ def decode_sequences(ae, sequences: list[np.ndarray], order: str = "semantic", d
         if len(seq) == 0:
             out.append(Decoded(None, "the sequence ended before its first segment"))
             continue
-        tokens = torch.as_tensor(seq, dtype=torch.long, device=device)[None]
-        mask = torch.ones(1, len(seq), dtype=torch.bool, device=device)
-        bins = ae.decode_tokens(tokens, mask)[0].cpu().numpy()
+        bins = ae.decode_all(torch.as_tensor(seq, dtype=torch.long, device=device)[None])[0].cpu().numpy()
         if merge == "code":
             bins = unify_by_code(seq, bins)
         out.append(segments_to_house(dequantize(bins, ae.cfg.n_bins), order, types, sections))
@@ -242,11 +240,7 @@ def _sampler(ck: dict[str, Any], device, temperature: float, top_k: int | None, 
             raise UsageError("--inside: this transformer reads its decoded coordinates (geometry_input, "
                              "footprint_input), "
                              "which the constrained sampler cannot take back; sample it without --inside")
-
-        def full_decode(tokens):
-            return ae.decode_tokens(tokens.to(device), torch.ones(tokens.shape[:2], dtype=torch.bool, device=device))
-
-        rule = InsideExterior(full_decode, tol=inside[1], tries=inside[0], marker_base=marker_base)
+        rule = InsideExterior(ae.decode_all, tol=inside[1], tries=inside[0], marker_base=marker_base)
 
     def draw(b, g, condition=None, tick=None):
         cond = None if condition is None else torch.from_numpy(condition).to(device)
@@ -280,8 +274,6 @@ def _sampler(ck: dict[str, Any], device, temperature: float, top_k: int | None, 
 
 def _readers(tf, ae, marker_base, device):
     """The coordinate readers a transformer's sampler needs (None: it reads none)."""
-    import torch
-
     from .footprint import DecodedFootprint
     from .geometry import DecodedGeometry
 
@@ -289,11 +281,7 @@ def _readers(tf, ae, marker_base, device):
     if getattr(tf, "geometry", False):
         readers.append(DecodedGeometry(ae, tf.cfg.geometry_lag, marker_base, device))
     if getattr(tf, "footprint", False):
-        def decode(tokens):
-            tokens = tokens.to(device)
-            return ae.decode_tokens(tokens, torch.ones(tokens.shape[:2], dtype=torch.bool, device=device))
-
-        readers.append(DecodedFootprint(decode, marker_base))
+        readers.append(DecodedFootprint(ae.decode_all, marker_base))
     return readers or None
 
 

@@ -209,8 +209,7 @@ class DecodedGeometry:
     def __init__(self, ae, lag: int, marker_base: int | None = None, device="cpu", decode=None,
                  window: int | None = 64):
         if decode is None:
-            def decode(tokens):
-                return ae.decode_tokens(tokens, torch.ones(tokens.shape[:2], dtype=torch.bool, device=tokens.device))
+            decode = ae.decode_all
         self.decode, self.lag, self.marker_base, self.device = decode, int(lag), marker_base, device
         self.window = None if window is None else max(int(window), self.lag + 1)
         self.start(0)

@@ -43,6 +43,8 @@ from typing import Callable
 
 import numpy as np
 
+from .geometry import _pairs
+
 __all__ = ["InsideStats", "InsideExterior"]
 
 
@@ -80,10 +82,6 @@ class _Sequence:
     tries: dict[int, int] = field(default_factory=dict)  # code segment -> redraws so far
 
 
-def _pairs(segment: np.ndarray) -> tuple[tuple[int, int], tuple[int, int]]:
-    return (int(segment[0]), int(segment[1])), (int(segment[2]), int(segment[3]))
-
-
 class InsideExterior:
     """The rule, for one sequence at a time (see the module docstring).
 
@@ -91,7 +89,7 @@ class InsideExterior:
     ----------
     decode : callable
         ``decode(tokens (1, S, 4) int64 tensor) -> (1, S, 6)`` bins: the
-        autoencoder's decoder (``ae.decode_tokens`` with a full mask).
+        autoencoder's decoder (``ae.decode_all``).
     tol : float
         Bins a room's vertex may lie outside the box.
     overhang : float

@@ -169,8 +169,8 @@ def sample_tokens(
 
     if inside is not None:
         if batch != 1 or reads:
-            raise ValueError("the inside rule takes one sequence at a time (batch 1), of a model without "
-                             "geometry_input")
+            raise ValueError("the inside rule takes one sequence at a time (batch 1), of a model that reads no "
+                             "coordinates (geometry_input, footprint_input)")
         inside.start()
     saved: dict[int, list] = {}  # with the rule: segment -> the states before it
 

@@ -487,8 +487,8 @@ class FlatTransformer(nn.Module):
     def __init__(self, cfg: TransformerConfig, codebook_size: int):
         super().__init__()
         if cfg.room_tokens or cfg.conditional or cfg.geometry_input or cfg.vertex_head or cfg.footprint_input:
-            raise ValueError("the flat ablation takes no room-type tokens, no condition, no geometry input and "
-                             "no vertex head (coarse-to-fine only)")
+            raise ValueError("the flat ablation takes no room-type tokens, no condition, no geometry input, no "
+                             "exterior's box and no vertex head (coarse-to-fine only)")
         self.cfg = cfg
         self.end = codebook_size
         self.vocab = codebook_size + 1
