@@ -110,10 +110,12 @@ def log_rows(path):
         return {int(r["step"]): r for r in csv.DictReader(f)}
 
 
-def assert_steps_follow_the_teacher(model, state, teacher, flat, cache: bool, tokens_per_segment: int) -> None:
+def assert_steps_follow_the_teacher(model, state, teacher, flat, cache: bool, tokens_per_segment: int,
+                                    coords=None) -> None:
     """Step a transformer through ``flat`` (B, P) tokens from ``state`` and assert that every step's
     logits equal the training forward's ``teacher`` (B, P + 1, V), the end token masked inside a
-    segment as sampling masks it: the same entries finite, and those equal within 1e-4."""
+    segment as sampling masks it: the same entries finite, and those equal within 1e-4. ``coords``
+    (B, S, K), for a model that reads coordinates: each segment's, pushed with its last token."""
     import torch
 
     for p in range(teacher.shape[1]):
@@ -125,7 +127,11 @@ def assert_steps_follow_the_teacher(model, state, teacher, flat, cache: bool, to
         assert torch.equal(finite, torch.isfinite(step))
         assert torch.allclose(step[finite], t[finite], atol=1e-4), p
         if p < flat.shape[1]:
-            model.push(state, flat[:, p], cache=cache)
+            if coords is None:
+                model.push(state, flat[:, p], cache=cache)
+            else:
+                last = p % tokens_per_segment == tokens_per_segment - 1
+                model.push(state, flat[:, p], cache=cache, coords=coords[:, p // tokens_per_segment] if last else None)
 
 
 def assert_samples_accounted_for(out, n: int) -> dict:

@@ -26,6 +26,7 @@ from housewire_model.roomtokens import insert_markers
 from housewire_model.sampling import sample_tokens
 from housewire_model.transformer import TOKENS_PER_SEGMENT, build_transformer
 
+from tests.helpers import assert_steps_follow_the_teacher
 from tests.model.test_inside import SHIPPED, _exact
 
 K = 64
@@ -36,12 +37,6 @@ def _ae():
     cfg.codebook_size = K
     torch.manual_seed(0)
     return SegmentAutoencoder(cfg).eval()
-
-
-def _decode(ae):
-    def decode(t):
-        return ae.decode_tokens(t, torch.ones(t.shape[:2], dtype=torch.bool))
-    return decode
 
 
 def test_the_exterior_of_every_built_house_is_found(tiny_dataset):
@@ -72,9 +67,9 @@ def test_sampling_reads_the_box_training_reads(tiny_dataset, markers):
     with torch.no_grad():
         tokens = ae.tokens(batch)
     starts = batch.room_start if markers else None
-    train = footprint_coords(tokens, batch.mask, _decode(ae), starts)
+    train = footprint_coords(tokens, batch.mask, ae.decode_all, starts)
     seq, mask = insert_markers(tokens, batch.mask, batch.room_start, K + 1) if markers else (tokens, batch.mask)
-    reader = DecodedFootprint(_decode(ae), K + 1 if markers else None)
+    reader = DecodedFootprint(ae.decode_all, K + 1 if markers else None)
     reader.start(len(houses))
     read = torch.stack([reader.read(seq[:, s], mask[:, s]) for s in range(seq.shape[1])], 1)
     assert torch.equal(read.masked_fill(~mask[..., None], -1), train)
@@ -112,18 +107,8 @@ def test_step_logits_equal_the_training_forward_with_the_box(cache, geometry):
         m(tokens, torch.ones(2, S, dtype=torch.bool), coords=coords)
         hook.remove()
         teacher = seen["x"].reshape(2, S + 1, TOKENS_PER_SEGMENT, -1).reshape(2, (S + 1) * 4, -1)[:, : S * 4 + 1]
-        state = m.init_state(2, "cpu")
-        flat = tokens.reshape(2, -1)
-        for p in range(teacher.shape[1]):
-            step = m.next_logits(state, cache=cache)
-            t = teacher[:, p].clone()
-            if p % TOKENS_PER_SEGMENT:
-                t[:, m.end] = float("-inf")
-            finite = torch.isfinite(t)
-            assert torch.allclose(step[finite], t[finite], atol=1e-4), p
-            if p < flat.shape[1]:
-                last = p % TOKENS_PER_SEGMENT == TOKENS_PER_SEGMENT - 1
-                m.push(state, flat[:, p], cache=cache, coords=coords[:, p // TOKENS_PER_SEGMENT] if last else None)
+        assert_steps_follow_the_teacher(m, m.init_state(2, "cpu"), teacher, tokens.reshape(2, -1), cache,
+                                        TOKENS_PER_SEGMENT, coords)
         # the box matters: another gives other logits
         other = coords.clone()
         other[..., -6:] = coords[..., -6:].flip(1)
@@ -157,7 +142,7 @@ def test_sampling_with_the_box_is_the_same_with_and_without_the_cache():
     for cache in (True, False):
         g = torch.Generator().manual_seed(7)
         runs.append(sample_tokens(m, 2, g, top_k=20, max_segments=12, min_segments=12, cache=cache,
-                                  geometry=DecodedFootprint(_decode(ae))))
+                                  geometry=DecodedFootprint(ae.decode_all)))
     for a, b in zip(*runs):
         assert len(a) == 12 and np.array_equal(a, b)
 
@@ -179,7 +164,7 @@ def test_a_footprint_run_from_the_shipped_checkpoint_trains_samples_and_is_score
     b = collate([read_dataset(tiny_dataset, "train")[0]], ae.cfg.n_bins)
     tokens = ae.tokens(b)
     assert torch.equal(training_coords(tf.cfg, ae, tokens, b.bins, b.mask),
-                       footprint_coords(tokens, b.mask, _decode(ae)))
+                       footprint_coords(tokens, b.mask, ae.decode_all))
     r = CliRunner().invoke(main, ["sample", "--checkpoint", str(out), "-n", "2", "--max-segments", "40", "-o",
                                   str(tmp_path / "s"), "-q"])
     assert r.exit_code == 0, r.output

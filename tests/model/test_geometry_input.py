@@ -23,6 +23,8 @@ from housewire_model.roomtokens import insert_markers
 from housewire_model.sampling import sample_tokens
 from housewire_model.transformer import TOKENS_PER_SEGMENT, build_transformer
 
+from tests.helpers import assert_steps_follow_the_teacher
+
 K = 64
 CHECKPOINTS = Path(__file__).resolve().parents[2] / "checkpoints"
 
@@ -152,19 +154,8 @@ def test_step_logits_equal_the_training_forward_with_coordinates(cache, conditio
         m(tokens, torch.ones(2, S, dtype=torch.bool), cond, coords=coords)
         hook.remove()
         teacher = seen["x"].reshape(2, S + 1, TOKENS_PER_SEGMENT, -1).reshape(2, (S + 1) * 4, -1)[:, : S * 4 + 1]
-        state = m.init_state(2, "cpu", cond)
-        flat = tokens.reshape(2, -1)
-        for p in range(teacher.shape[1]):
-            step = m.next_logits(state, cache=cache)
-            t = teacher[:, p].clone()
-            if p % TOKENS_PER_SEGMENT:
-                t[:, m.end] = float("-inf")
-            finite = torch.isfinite(t)
-            assert torch.equal(finite, torch.isfinite(step))
-            assert torch.allclose(step[finite], t[finite], atol=1e-4), p
-            if p < flat.shape[1]:
-                last = p % TOKENS_PER_SEGMENT == TOKENS_PER_SEGMENT - 1
-                m.push(state, flat[:, p], cache=cache, coords=coords[:, p // TOKENS_PER_SEGMENT] if last else None)
+        assert_steps_follow_the_teacher(m, m.init_state(2, "cpu", cond), teacher, tokens.reshape(2, -1), cache,
+                                        TOKENS_PER_SEGMENT, coords)
         # the coordinates matter: others give other logits
         other = m(tokens, torch.ones(2, S, dtype=torch.bool), cond, coords=coords.flip(1))
         again = m(tokens, torch.ones(2, S, dtype=torch.bool), cond, coords=coords)
