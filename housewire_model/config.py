@@ -73,6 +73,7 @@ class AutoencoderConfig:
     aux_weight: float = 0.1  # total loss = CE + aux_weight * quantizer loss
     resnet_blocks: int = 16  # squeeze-excitation 1D ResNet blocks of the decoder
     conv_kernel: int = 7
+    causal_decoder: bool = False  # the decoder reads each segment's codes and the earlier ones only (segment by segment as sampled); off: the paper's
     blur_sigma: float = 0.4  # Gaussian-blurred one-hot target, in bins
 
 

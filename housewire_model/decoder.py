@@ -1,13 +1,18 @@
 """The segment decoder: the two endpoint codes of each segment, local attention
 blocks, a wide 1D convolution and squeeze-excitation ResNet blocks, then
-``6 x n_bins`` logits (one distribution per endpoint coordinate)."""
+``6 x n_bins`` logits (one distribution per endpoint coordinate).
+
+With ``autoencoder.causal_decoder`` every layer is causal: segment ``s`` is
+decoded from the codes of segments ``0 .. s`` alone, so a transformer's
+sample can be decoded segment by segment as it is drawn, exactly as the whole
+sequence decodes it (off: the paper's decoder, which reads both sides)."""
 
 from __future__ import annotations
 
 import torch
 from torch import nn
 
-from .blocks import LocalAttentionBlock, SEResBlock1d
+from .blocks import CausalConv1d, LocalAttentionBlock, SEResBlock1d
 from .config import AutoencoderConfig
 
 __all__ = ["SegmentDecoder"]
@@ -19,11 +24,15 @@ class SegmentDecoder(nn.Module):
         d = cfg.dim
         self.n_bins = cfg.n_bins
         self.project = nn.Linear(2 * d, d)
+        causal = cfg.causal_decoder
+        self.causal = causal
         self.attn = nn.ModuleList(
-            LocalAttentionBlock(d, cfg.attn_window, cfg.attn_heads, cfg.attn_dim_head) for _ in range(cfg.decoder_attn_depth)
+            LocalAttentionBlock(d, cfg.attn_window, cfg.attn_heads, cfg.attn_dim_head, causal=causal)
+            for _ in range(cfg.decoder_attn_depth)
         )
-        self.conv = nn.Conv1d(d, d, cfg.conv_kernel, padding=cfg.conv_kernel // 2)
-        self.blocks = nn.ModuleList(SEResBlock1d(d) for _ in range(cfg.resnet_blocks))
+        self.conv = (CausalConv1d(d, d, cfg.conv_kernel) if causal
+                     else nn.Conv1d(d, d, cfg.conv_kernel, padding=cfg.conv_kernel // 2))
+        self.blocks = nn.ModuleList(SEResBlock1d(d, causal=causal) for _ in range(cfg.resnet_blocks))
         self.to_logits = nn.Linear(d, 6 * cfg.n_bins)
 
     def forward(self, codes: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:

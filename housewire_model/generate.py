@@ -279,7 +279,10 @@ def _readers(tf, ae, marker_base, device):
 
     readers = []
     if getattr(tf, "geometry", False):
-        readers.append(DecodedGeometry(ae, tf.cfg.geometry_lag, marker_base, device))
+        # a causal decoder's gate reads the whole prefix: decode all of it, and the reader reads the bins the
+        # whole sequence decodes to
+        window = None if ae.cfg.causal_decoder else 64
+        readers.append(DecodedGeometry(ae, tf.cfg.geometry_lag, marker_base, device, window=window))
     if getattr(tf, "footprint", False):
         readers.append(DecodedFootprint(ae.decode_all, marker_base))
     return readers or None
