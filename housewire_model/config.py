@@ -98,6 +98,7 @@ class TransformerConfig:
     geometry_frequencies: int = 7  # Fourier features per axis: sin and cos of 2^k pi x, k = 0 .. n - 1 (x the bin centre in [-1, 1])
     geometry_bins: int = 128  # the coordinates' quantization (must be autoencoder.n_bins)
     geometry_lag: int = 8  # a segment's decoded position is read this many code segments after it (the decoder reads both sides)
+    geometry_decoded: bool = False  # training reads the positions the autoencoder decodes the house's codes to (as the sampler reads them), not the house's own
     footprint_input: bool = False  # each code segment after the exterior also reads the exterior's decoded box (Fourier features); off: the paper's model
     vertex_head: float = 0.0  # > 0: an auxiliary head predicts each segment's endpoint bins from the coarse stage; its cross-entropy times this is added in training (sampling reads none); 0: none, the paper's
     condition_dropout: float = 0.1  # training: the whole condition dropped (free) for classifier-free guidance

@@ -17,14 +17,14 @@ __all__ = ["training_coords"]
 def training_coords(cfg, ae, tokens: torch.Tensor, bins: torch.Tensor, mask: torch.Tensor,
                     starts: torch.Tensor | None = None) -> torch.Tensor | None:
     """What a transformer of config ``cfg`` reads in training, aligned with its token batch: the geometry
-    input's coordinates (:func:`~housewire_model.geometry.sequence_coords`, the house's own), then the
-    exterior's decoded box (:func:`~housewire_model.footprint.footprint_coords`); None when it reads none.
+    input's coordinates (:func:`~housewire_model.geometry.sequence_coords`: the house's own, or with
+    ``geometry_decoded`` those its codes decode to, as the sampler decodes them), then the exterior's decoded box (:func:`~housewire_model.footprint.footprint_coords`); None when it reads none.
 
     Parameters
     ----------
     cfg : TransformerConfig
     ae : SegmentAutoencoder
-        Decodes the exterior's box (``footprint_input``).
+        Decodes the exterior's box (``footprint_input``) and, with ``geometry_decoded``, the positions.
     tokens, bins, mask : (B, L, 4), (B, L, 6), (B, L)
         Code segments, the houses' own bins, real segments.
     starts : (B, L) int64, optional
@@ -36,6 +36,9 @@ def training_coords(cfg, ae, tokens: torch.Tensor, bins: torch.Tensor, mask: tor
     """
     parts = []
     if cfg.geometry_input:
+        if cfg.geometry_decoded:  # padding decodes to something, and sequence_coords masks it
+            bins = ae.decode_tokens(tokens.to(next(ae.parameters()).device), mask.to(next(ae.parameters()).device))
+            bins = bins.to(tokens.device)
         parts.append(sequence_coords(tokens, bins, mask, cfg.geometry_lag, starts))
     if cfg.footprint_input:
         parts.append(footprint_coords(tokens, mask, ae.decode_all, starts))

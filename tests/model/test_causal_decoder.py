@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import dataclasses
 
+import numpy as np
+
 import pytest
 import torch
 
@@ -92,3 +94,33 @@ def test_a_causal_run_trains_samples_with_the_geometry_input_at_lag_0_and_round_
     assert sorted(p.name for p in (tmp_path / "a").glob("*.npz")) == sorted(p.name for p in (tmp_path / "b").glob("*.npz"))
     for p in (tmp_path / "a").glob("*.npz"):
         assert (tmp_path / "b" / p.name).read_bytes() == p.read_bytes()
+
+
+@pytest.mark.parametrize("markers", [False, True])
+def test_decoded_training_coordinates_are_what_the_sampler_reads(tiny_dataset, markers):
+    """transformer.geometry_decoded with a causal decoder: training reads, for the same sequence, exactly the
+    coordinates the sampler's reader decodes segment by segment (lag 0; repeated code pairs, room markers)."""
+    from housewire_data.format.dataset import read_dataset
+    from housewire_model.coords import training_coords
+    from housewire_model.data import collate
+    from housewire_model.roomtokens import insert_markers
+
+    K = 16
+    cfg = dataclasses.replace(preset("small").autoencoder, causal_decoder=True, codebook_size=K, attn_window=8)
+    torch.manual_seed(0)
+    ae = SegmentAutoencoder(cfg).eval()
+    tc = dataclasses.replace(preset("small").transformer, geometry_input=True, geometry_lag=0, geometry_decoded=True)
+    house = read_dataset(tiny_dataset, "train")[0]
+    batch = collate([house], 128, room_tokens=True)
+    v = np.arange(len(house.vertices)) % 23  # vertex code pairs, some shared by two vertices
+    tokens = torch.from_numpy(np.stack([v % K, v // K], 1)[np.asarray(house.lines, np.int64)].reshape(1, -1, 4))
+    starts = batch.room_start if markers else None
+    train = training_coords(tc, ae, tokens, batch.bins, batch.mask, starts)
+    seq = insert_markers(tokens, batch.mask, batch.room_start, K + 1)[0] if markers else tokens
+    reader = DecodedGeometry(ae, 0, K + 1 if markers else None, window=None)
+    reader.start(1)
+    read = torch.stack([reader.read(seq[:, s]) for s in range(seq.shape[1])], 1)
+    assert torch.equal(read, train)
+    # and they are the decoder's, not the house's own (a random decoder places nothing where the house is)
+    own = training_coords(dataclasses.replace(tc, geometry_decoded=False), ae, tokens, batch.bins, batch.mask, starts)
+    assert not torch.equal(own, train)
