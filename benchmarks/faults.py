@@ -5,7 +5,8 @@
 For each input (a samples folder, a dataset, a shard or published-layout
 files; a dataset is read at ``--split``, default its test split) it prints the
 houses read, the share of dangling vertices (one segment) among the vertices
-of the exterior walls, of the room walls and of the roof, the mean roof
+of the exterior walls, of the room walls and of the roof, the share of
+exterior and room wall segments that are not axis-aligned, the mean roof
 segments per house, and the share of room-wall vertices (and of houses with
 any) outside the exterior walls' bounding box; ``--pool`` adds a row of all
 inputs' houses together. Built houses score 0 on every share; the README's
@@ -21,7 +22,7 @@ import argparse
 import json
 from pathlib import Path
 
-from housewire_bench.faults import PARTS, fault_summary
+from housewire_bench.faults import PARTS, WALLS, fault_summary
 from housewire_data.format.open import input_kind, open_houses
 
 __all__ = ["main"]
@@ -40,9 +41,11 @@ def main() -> None:
     def row(name: str, houses: list) -> None:
         s = rows[name] = fault_summary(houses, args.tol)
         print(f"{name:32} {s['houses']:>6}  " + "  ".join(f"{s['dangling_pct'][p]:>12.1f}%" for p in PARTS)
+              + "  " + "  ".join(f"{s['off_axis_pct'][p]:>11.1f}%" for p in WALLS)
               + f"  {s['roof_segments']:>9.1f}  {s['rooms_outside_pct']:>8.1f}%  {s['houses_with_rooms_outside_pct']:>8.1f}%")
 
     print(f"{'input':32} {'houses':>6}  " + "  ".join(f"{p + ' dangl.':>13}" for p in PARTS)
+          + "  " + "  ".join(f"{p[:4] + ' off-axis':>12}" for p in WALLS)
           + f"  {'roof segs':>9}  {'rooms out':>9}  {'houses w/':>9}")
     for path in args.inputs:
         houses = list(open_houses(path, args.split if input_kind(path) == "dataset" else None))

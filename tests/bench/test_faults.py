@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from housewire_bench.faults import fault_summary, part_dangling, rooms_outside
+from housewire_bench.faults import fault_summary, off_axis, part_dangling, rooms_outside
 from housewire_data.format.components import house_from_published_order
 from housewire_data.format.dataset import read_dataset
 from housewire_data.format.house import House
@@ -36,6 +36,16 @@ def test_part_dangling_counts_each_parts_free_ends_exactly():
     assert used.tolist() == [8, 4, 2]
 
 
+def test_off_axis_counts_the_slanted_walls_of_each_part():
+    h = hand_house()
+    off, walls = off_axis(h.vertices, h.lines, h.semantic)
+    # the cube's 12 walls each run along one axis; the room's a-c (as 14-10) runs along x and y
+    assert off.tolist() == [0, 1] and walls.tolist() == [12, 4]
+    v = h.vertices.copy()
+    v[7, 0] += 0.05  # a top corner moved along x: of its three walls, the two not along x slant
+    assert off_axis(v, h.lines, h.semantic)[0].tolist() == [2, 1]
+
+
 def test_rooms_outside_counts_room_corners_beyond_the_exterior():
     h = hand_house()
     assert rooms_outside(h.vertices, h.lines, h.semantic) == (1, 4)  # d at x = 0.7 > 0.5
@@ -49,6 +59,7 @@ def test_fault_summary_pools_the_houses():
     s = fault_summary([h, h])
     assert s["houses"] == 2
     assert s["dangling_pct"] == {"exterior": 0.0, "rooms": 25.0, "roof": 50.0}
+    assert s["off_axis_pct"] == {"exterior": 0.0, "rooms": 25.0}
     assert s["roof_segments"] == 2.0
     assert s["rooms_outside_pct"] == 25.0 and s["houses_with_rooms_outside_pct"] == 100.0
     assert fault_summary([])["houses"] == 0
@@ -59,6 +70,7 @@ def test_built_houses_have_no_faults(tiny_dataset):
     s = fault_summary(hs)
     assert s["houses"] == len(hs) > 0
     assert s["dangling_pct"] == {"exterior": 0.0, "rooms": 0.0, "roof": 0.0}
+    assert s["off_axis_pct"] == {"exterior": 0.0, "rooms": 0.0}
     assert s["rooms_outside_pct"] == 0.0 and s["roof_segments"] > 4
 
 
@@ -66,4 +78,5 @@ def test_published_houses_have_no_faults(official_files):
     hs = [house_from_published_order(*read_official_file(f)) for f in official_files]
     s = fault_summary(hs)
     assert s["dangling_pct"] == {"exterior": 0.0, "rooms": 0.0, "roof": 0.0}
+    assert s["off_axis_pct"] == {"exterior": 0.0, "rooms": 0.0}
     assert s["rooms_outside_pct"] == 0.0

@@ -15,7 +15,8 @@ def test_faults_script_reports_a_dataset_split(tiny_dataset, tmp_path):
     row = json.loads(out.read_text())[str(tiny_dataset)]
     assert row["houses"] == 4  # the test split
     assert row["dangling_pct"] == {"exterior": 0.0, "rooms": 0.0, "roof": 0.0} and row["rooms_outside_pct"] == 0.0
-    assert str(tiny_dataset) in r.stdout and "rooms out" in r.stdout and "pooled" not in r.stdout
+    assert row["off_axis_pct"] == {"exterior": 0.0, "rooms": 0.0}
+    assert str(tiny_dataset) in r.stdout and "rooms out" in r.stdout and "off-axis" in r.stdout and "pooled" not in r.stdout
 
 
 def test_faults_script_pools_its_inputs(tiny_dataset, tmp_path):
