@@ -18,7 +18,8 @@ def training_coords(cfg, ae, tokens: torch.Tensor, bins: torch.Tensor, mask: tor
                     starts: torch.Tensor | None = None) -> torch.Tensor | None:
     """What a transformer of config ``cfg`` reads in training, aligned with its token batch: the geometry
     input's coordinates (:func:`~housewire_model.geometry.sequence_coords`: the house's own, or with
-    ``geometry_decoded`` those its codes decode to, as the sampler decodes them), then the exterior's decoded box (:func:`~housewire_model.footprint.footprint_coords`); None when it reads none.
+    ``geometry_decoded`` those its codes decode to, as the sampler decodes them), then the exterior's
+    decoded box (:func:`~housewire_model.footprint.footprint_coords`); None when it reads none.
 
     Parameters
     ----------
