@@ -1,5 +1,6 @@
 # Sourced by the scripts that compare transformer rows trained on one frozen autoencoder (size_sweep.sh,
-# vertex_head_ablation.sh) after they set OUT: the tools, one thread each, the plans helper, and
+# vertex_head_ablation.sh, causal_decoder_ablation.sh) after they set OUT: the tools, one thread each, the plans
+# helper, and
 #
 #   train_row DIR DATA STEPS SNAP [KEY=VALUE ...]
 #       the small preset's transformer from scratch on $CKPT's autoencoder, STEPS steps in one schedule, a
@@ -9,6 +10,10 @@
 #       the first 128 houses of DATA's test split, with the training seconds the log has at (or nearest) it
 #   two_at_a_time FUNC ROW ...
 #       FUNC ROW for each row, in the background, two at a time, into $OUT/NAME.log (NAME: ROW up to its "|")
+#   ablation_rows ROW ...
+#       each ROW ("NAME|KEY=VALUE ...") whose NAME is in $ONLY (every one if it is empty), two at a time: train_row
+#       into $OUT/NAME on $OUT/dataset for $STEPS steps (a snapshot at half), heldout_table, $N samples at seed 0,
+#       benchmarks/faults.py and the bench against the test split at 2048 points; then each row's tables
 HW=${HW:-.venv/bin/hwire}
 PY=${PY:-.venv/bin/python}
 CKPT=${CKPT:-checkpoints/synthetic-small.pt}
@@ -65,4 +70,29 @@ two_at_a_time() {
     if (( i % 2 == 0 )); then wait; fi
   done
   wait
+}
+
+ablation_row() {
+  local name sets dir
+  IFS='|' read -r name sets <<<"$1"
+  dir="$OUT/$name"
+  # shellcheck disable=SC2086  # the settings, one word each
+  train_row "$dir" "$OUT/dataset" "$STEPS" $((STEPS / 2)) $sets
+  heldout_table "$dir" "$OUT/dataset"
+  [ -f "$dir/samples/manifest.json" ] || nice -n 10 $HW sample --checkpoint "$dir" -n "$N" --seed 0 -o "$dir/samples" -q
+  nice -n 10 $PY benchmarks/faults.py "$dir/samples" --json "$dir/faults.json" > "$dir/faults.txt"
+  nice -n 10 $HW bench "$dir/samples" --reference "$OUT/dataset" --split test --points 2048 --metrics cd,cvp,kld \
+    --json "$dir/bench.json" > "$dir/bench.txt"
+}
+
+ablation_rows() {
+  local row name picked=()
+  for row in "$@"; do
+    if [ -z "${ONLY:-}" ] || [[ " $ONLY " == *" ${row%%|*} "* ]]; then picked+=("$row"); fi
+  done
+  two_at_a_time ablation_row "${picked[@]}"
+  for row in "${picked[@]}"; do
+    name=${row%%|*}
+    echo "== $name"; cat "$OUT/$name/table.tsv" "$OUT/$name/faults.txt" "$OUT/$name/bench.txt"
+  done
 }

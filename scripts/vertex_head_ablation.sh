@@ -27,25 +27,4 @@ ROWS=(
   "footprint+head|transformer.footprint_input=true transformer.vertex_head=0.25"
 )
 
-run_row() {
-  local name sets dir
-  IFS='|' read -r name sets <<<"$1"
-  dir="$OUT/$name"
-  # shellcheck disable=SC2086  # the settings, one word each
-  train_row "$dir" "$OUT/dataset" "$STEPS" $((STEPS / 2)) $sets
-  heldout_table "$dir" "$OUT/dataset"
-  [ -f "$dir/samples/manifest.json" ] || nice -n 10 $HW sample --checkpoint "$dir" -n "$N" --seed 0 -o "$dir/samples" -q
-  nice -n 10 $PY benchmarks/faults.py "$dir/samples" --json "$dir/faults.json" > "$dir/faults.txt"
-  nice -n 10 $HW bench "$dir/samples" --reference "$OUT/dataset" --split test --points 2048 --metrics cd,cvp,kld \
-    --json "$dir/bench.json" > "$dir/bench.txt"
-}
-
-picked=()
-for row in "${ROWS[@]}"; do
-  if [ -z "$ONLY" ] || [[ " $ONLY " == *" ${row%%|*} "* ]]; then picked+=("$row"); fi
-done
-two_at_a_time run_row "${picked[@]}"
-for row in "${picked[@]}"; do
-  name=${row%%|*}
-  echo "== $name"; cat "$OUT/$name/table.tsv" "$OUT/$name/faults.txt" "$OUT/$name/bench.txt"
-done
+ablation_rows "${ROWS[@]}"
