@@ -17,7 +17,8 @@ from housewire_data.plans.codes import EXTERIOR_WALL, EXTERNAL_AREA, INTERIOR_WA
 from housewire_data.plans.rplan import Plan
 
 __all__ = ["box_house", "ridge_house", "three_small_houses", "make_plan", "overfit_config", "log_rows",
-           "assert_steps_follow_the_teacher", "assert_samples_accounted_for", "made_once"]
+           "assert_steps_follow_the_teacher", "assert_samples_accounted_for", "assert_cache_samples_the_same",
+           "made_once"]
 
 
 def box_house(source=7, offset=0.0):
@@ -158,3 +159,19 @@ def assert_samples_accounted_for(out, n: int) -> dict:
         v, lines = read_official_file(out / f)
         assert np.array_equal(h.vertices, v) and np.array_equal(h.lines, lines), f
     return m
+
+
+def assert_cache_samples_the_same(run, out: Path, n: int = 2, seed: int = 3, max_segments: int = 20):
+    """``n`` houses sampled from ``run`` with the key/value cache into ``out / "a"`` and without it into
+    ``out / "b"``: every sequence is accounted for (:func:`assert_samples_accounted_for`), and the two folders
+    hold the same files, byte for byte. Returns the cached run's report."""
+    from housewire_model.generate import sample_houses
+
+    a = sample_houses(run, n, out / "a", seed=seed, max_segments=max_segments, progress=False)
+    sample_houses(run, n, out / "b", seed=seed, max_segments=max_segments, cache=False, progress=False)
+    assert a.written + len(a.invalid) == n
+    assert_samples_accounted_for(out / "a", n)
+    assert sorted(p.name for p in (out / "a").glob("*.npz")) == sorted(p.name for p in (out / "b").glob("*.npz"))
+    for p in (out / "a").glob("*.npz"):
+        assert (out / "b" / p.name).read_bytes() == p.read_bytes()
+    return a

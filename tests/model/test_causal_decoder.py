@@ -10,7 +10,6 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
-
 import pytest
 import torch
 
@@ -18,6 +17,8 @@ from housewire_model.autoencoder import SegmentAutoencoder
 from housewire_model.config import preset
 from housewire_model.decoder import SegmentDecoder
 from housewire_model.geometry import DecodedGeometry
+
+from tests.helpers import assert_cache_samples_the_same
 
 
 def _decoder(causal: bool, seed: int = 0) -> SegmentDecoder:
@@ -77,7 +78,6 @@ def test_off_is_the_papers_decoder():
 def test_a_causal_run_trains_samples_with_the_geometry_input_at_lag_0_and_round_trips(tiny_dataset, tmp_path):
     from housewire_model.checkpoint import build_models, load_checkpoint
     from housewire_model.config import ModelConfig, load_config
-    from housewire_model.generate import sample_houses
     from housewire_model.train import train
 
     cfg = load_config("tiny", {"train_autoencoder.steps": 3, "train_transformer.steps": 3, "transformer.max_segments": 400,
@@ -88,12 +88,7 @@ def test_a_causal_run_trains_samples_with_the_geometry_input_at_lag_0_and_round_
     train(tiny_dataset, tmp_path / "run", cfg, device="cpu", progress=False)
     got, ae, tf = build_models(load_checkpoint(tmp_path / "run" / "transformer" / "last.pt", kind="transformer"))
     assert got.autoencoder.causal_decoder and ae.decoder.causal and tf.geometry and got.transformer.geometry_lag == 0
-    a = sample_houses(tmp_path / "run", 2, tmp_path / "a", seed=3, max_segments=20, progress=False)
-    sample_houses(tmp_path / "run", 2, tmp_path / "b", seed=3, max_segments=20, cache=False, progress=False)
-    assert a.written + len(a.invalid) == 2
-    assert sorted(p.name for p in (tmp_path / "a").glob("*.npz")) == sorted(p.name for p in (tmp_path / "b").glob("*.npz"))
-    for p in (tmp_path / "a").glob("*.npz"):
-        assert (tmp_path / "b" / p.name).read_bytes() == p.read_bytes()
+    assert_cache_samples_the_same(tmp_path / "run", tmp_path)
 
 
 @pytest.mark.parametrize("markers", [False, True])

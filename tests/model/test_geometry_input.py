@@ -23,7 +23,7 @@ from housewire_model.roomtokens import insert_markers
 from housewire_model.sampling import sample_tokens
 from housewire_model.transformer import TOKENS_PER_SEGMENT, build_transformer
 
-from tests.helpers import assert_steps_follow_the_teacher
+from tests.helpers import assert_cache_samples_the_same, assert_steps_follow_the_teacher
 
 K = 64
 CHECKPOINTS = Path(__file__).resolve().parents[2] / "checkpoints"
@@ -209,7 +209,6 @@ def test_sampling_with_decoded_coordinates_is_the_same_with_and_without_the_cach
 
 def test_a_geometry_run_trains_samples_and_is_scored_and_its_config_round_trips(tiny_dataset, tmp_path):
     from housewire_model.checkpoint import build_models, load_checkpoint
-    from housewire_model.generate import sample_houses
     from housewire_model.heldout import heldout_loss
     from housewire_model.train import train
 
@@ -224,12 +223,7 @@ def test_a_geometry_run_trains_samples_and_is_scored_and_its_config_round_trips(
     assert tf.geo.project.weight.abs().sum() > 0  # it learned something in 3 steps
     held = heldout_loss(tmp_path / "run" / "transformer" / "last.pt", tiny_dataset, n=4)
     assert np.isfinite(held.loss) and held.houses == 4
-    a = sample_houses(tmp_path / "run", 2, tmp_path / "a", seed=3, max_segments=20, progress=False)
-    sample_houses(tmp_path / "run", 2, tmp_path / "b", seed=3, max_segments=20, cache=False, progress=False)
-    assert a.written + len(a.invalid) == 2
-    assert sorted(p.name for p in (tmp_path / "a").glob("*.npz")) == sorted(p.name for p in (tmp_path / "b").glob("*.npz"))
-    for p in (tmp_path / "a").glob("*.npz"):
-        assert (tmp_path / "b" / p.name).read_bytes() == p.read_bytes()
+    assert_cache_samples_the_same(tmp_path / "run", tmp_path)
     # a transformer checkpoint as the autoencoder: the one it carries, for a fresh transformer (the ablation's way)
     from housewire_model.train import train_transformer
 
