@@ -38,8 +38,8 @@ def training_coords(cfg, ae, tokens: torch.Tensor, bins: torch.Tensor, mask: tor
     parts = []
     if cfg.geometry_input:
         if cfg.geometry_decoded:  # padding decodes to something, and sequence_coords masks it
-            bins = ae.decode_tokens(tokens.to(next(ae.parameters()).device), mask.to(next(ae.parameters()).device))
-            bins = bins.to(tokens.device)
+            device = next(ae.parameters()).device
+            bins = ae.decode_tokens(tokens.to(device), mask.to(device)).to(tokens.device)
         parts.append(sequence_coords(tokens, bins, mask, cfg.geometry_lag, starts))
     if cfg.footprint_input:
         parts.append(footprint_coords(tokens, mask, ae.decode_all, starts))

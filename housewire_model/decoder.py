@@ -24,8 +24,7 @@ class SegmentDecoder(nn.Module):
         d = cfg.dim
         self.n_bins = cfg.n_bins
         self.project = nn.Linear(2 * d, d)
-        causal = cfg.causal_decoder
-        self.causal = causal
+        self.causal = causal = cfg.causal_decoder
         self.attn = nn.ModuleList(
             LocalAttentionBlock(d, cfg.attn_window, cfg.attn_heads, cfg.attn_dim_head, causal=causal)
             for _ in range(cfg.decoder_attn_depth)
